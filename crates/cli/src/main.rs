@@ -18,6 +18,7 @@
 
 mod commands;
 mod error;
+mod output_dir;
 mod plot;
 mod summary;
 

@@ -233,6 +233,110 @@ fn run_writes_the_trace_plots_and_a_summary() {
         out.contains("uncontrolled") && out.contains("yaw rate / neutral"),
         "{out}"
     );
+    // The summary --help promises is written too, and every file is in the
+    // manifest; the trace's units are in its sidecar.
+    let md = std::fs::read_to_string(dir.join("summary.md")).unwrap();
+    assert!(md.contains("| uncontrolled |"), "{md}");
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(json["cases"][0]["case"], "uncontrolled");
+    let manifest: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("manifest.json")).unwrap()).unwrap();
+    let listed: Vec<&str> = manifest["files"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| f["name"].as_str().unwrap())
+        .collect();
+    let mut present: Vec<String> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n != "manifest.json")
+        .collect();
+    present.sort();
+    let mut sorted = listed.clone();
+    sorted.sort();
+    assert_eq!(present, sorted);
+    for f in ["trace.csv", "trace.json", "summary.md", "summary.json"] {
+        assert!(listed.contains(&f), "{f} not in {listed:?}");
+    }
+    let units: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("trace.json")).unwrap()).unwrap();
+    let unit = |name: &str| {
+        units["columns"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|c| c["name"] == name)
+            .unwrap_or_else(|| panic!("{name} missing"))["unit"]
+            .clone()
+    };
+    assert_eq!(unit("t"), "s");
+    assert_eq!(unit("u"), "m/s");
+    assert_eq!(unit("yaw_rate"), "rad/s");
+    assert_eq!(unit("brake_current_rl"), "A");
+    assert_eq!(unit("normal_force_fl"), "N");
+    assert_eq!(units["rows"], 1001);
+    assert!(
+        units["columns"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .all(|c| !c["unit"].as_str().unwrap().is_empty())
+    );
+}
+
+#[test]
+fn an_unusable_output_folder_fails_before_simulating_and_force_leaves_no_stale_files() {
+    let dir = TempDir::new("atomic");
+    std::fs::create_dir_all(dir.path()).unwrap();
+    std::fs::write(dir.join("file"), "x").unwrap();
+    let sc = scenario("uncontrolled.toml");
+    // A folder below a file cannot be created: refused at once, nothing run.
+    let start = std::time::Instant::now();
+    let o = bondsim(&[
+        "run",
+        &sc,
+        "--out",
+        &dir.join("file/sub").display().to_string(),
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    let e = stderr(&o);
+    assert!(e.contains("file/sub") && e.contains("cannot create"), "{e}");
+    assert!(!e.contains("Os {"), "no Rust debug text: {e}");
+    assert!(stdout(&o).is_empty());
+    let refused = start.elapsed();
+
+    // A rerun with --force over an earlier run: its stale files are gone.
+    let out = dir.join("run");
+    let o = bondsim(&["run", &sc, "--out", &out.display().to_string()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        refused < start.elapsed() / 2,
+        "the refusal came before the run"
+    );
+    std::fs::write(out.join("stale.png"), "old").unwrap();
+    let m = out.join("manifest.json");
+    let mut manifest: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&m).unwrap()).unwrap();
+    manifest["files"]
+        .as_array_mut()
+        .unwrap()
+        .push(serde_json::json!({"name": "stale.png"}));
+    std::fs::write(&m, manifest.to_string()).unwrap();
+    let o = bondsim(&["run", &sc, "--out", &out.display().to_string(), "--force"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        !out.join("stale.png").exists(),
+        "stale file of the old run left"
+    );
+    assert!(out.join("trace.csv").exists());
+    let leftovers: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.contains("partial"))
+        .collect();
+    assert!(leftovers.is_empty(), "{leftovers:?}");
 }
 
 #[test]
@@ -257,6 +361,10 @@ fn run_refuses_a_non_empty_folder_without_force() {
         std::fs::read_to_string(dir.join("keep.txt")).unwrap(),
         "mine"
     );
+    // The file bondsim did not write is kept and marked in the manifest.
+    let manifest = std::fs::read_to_string(dir.join("manifest.json")).unwrap();
+    let manifest: serde_json::Value = serde_json::from_str(&manifest).unwrap();
+    assert_eq!(manifest["not_from_this_run"][0], "keep.txt");
 
     // An output path that is a file is an error too.
     let o = bondsim(&[

@@ -17,8 +17,12 @@ use bondsim_sim::vehicle_plant::{RunSetupError, simulation_from_scenario};
 use clap::Args;
 use indicatif::MultiProgress;
 
-use super::run::{RunError, column, prepare_out_dir, progress_bar, run_simulation, write_trace};
+use super::run::{
+    RunError, column, progress_bar, run_simulation, trace_units, write_summaries, write_trace,
+    write_trace_units,
+};
 use crate::error::CliError;
+use crate::output_dir::OutputDir;
 use crate::plot::{self, COMPARISON, Chart, Series};
 use crate::summary::{self, G, STEADY_FROM, Summary};
 
@@ -77,21 +81,23 @@ fn scenario(case: &Case) -> Result<Scenario, RunError> {
 pub fn run(args: DemoArgs, out: &mut dyn Write) -> Result<(), CliError> {
     let scenarios = CASES.iter().map(scenario).collect::<Result<Vec<_>, _>>()?;
     let dir = args.out;
-    prepare_out_dir(&dir, args.force)?;
+    let mut folder = OutputDir::prepare(&dir, args.force).map_err(RunError::from)?;
 
     let multi = MultiProgress::new();
-    let traces: Vec<Result<Trace, RunError>> = std::thread::scope(|s| {
+    let traces: Vec<Result<(Trace, Vec<String>), RunError>> = std::thread::scope(|s| {
         let handles: Vec<_> = CASES
             .iter()
             .zip(&scenarios)
             .map(|(case, sc)| {
                 let multi = &multi;
-                s.spawn(move || -> Result<Trace, RunError> {
+                s.spawn(move || -> Result<(Trace, Vec<String>), RunError> {
                     let mut sim = simulation_from_scenario(sc)?;
                     let bar = progress_bar(Some(multi), case.name, sim.config().duration);
                     let trace = run_simulation(&mut sim, case.file, &bar);
                     bar.finish();
-                    trace
+                    let trace = trace?;
+                    let units = trace_units(sim.plant(), &trace);
+                    Ok((trace, units))
                 })
             })
             .collect();
@@ -108,17 +114,19 @@ pub fn run(args: DemoArgs, out: &mut dyn Write) -> Result<(), CliError> {
             .collect()
     });
     let _ = multi.clear();
-    let traces = traces.into_iter().collect::<Result<Vec<_>, _>>()?;
+    let (traces, units): (Vec<Trace>, Vec<Vec<String>>) = traces
+        .into_iter()
+        .collect::<Result<Vec<_>, _>>()?
+        .into_iter()
+        .unzip();
 
-    let mut written = Vec::new();
-    for (case, trace) in CASES.iter().zip(&traces) {
-        let file = format!("{}.csv", case.name);
-        write_trace(trace, &dir.join(&file))?;
-        written.push(file);
+    for ((case, trace), unit) in CASES.iter().zip(&traces).zip(&units) {
+        write_trace(&mut folder, &format!("{}.csv", case.name), trace)?;
+        write_trace_units(&mut folder, &format!("{}.json", case.name), trace, unit)?;
     }
     for (file, chart) in figures(&traces)? {
-        plot::draw(&dir.join(file), &chart).map_err(RunError::from)?;
-        written.push(file.to_string());
+        plot::draw(&folder.path(file), &chart).map_err(RunError::from)?;
+        folder.record(file, &chart.title).map_err(RunError::from)?;
     }
     let rows = CASES
         .iter()
@@ -126,33 +134,26 @@ pub fn run(args: DemoArgs, out: &mut dyn Write) -> Result<(), CliError> {
         .map(|(case, trace)| Summary::from_trace(case.name, trace, STEADY_FROM))
         .collect::<Result<Vec<_>, _>>()
         .map_err(RunError::from)?;
-    let md = summary::markdown("bondsim demo: Margolis & Shim (2001), section 4", &rows);
-    write_file(&dir.join("summary.md"), md.as_bytes())?;
-    written.push("summary.md".into());
-    let json = serde_json::json!({
-        "steady_from_s": STEADY_FROM,
-        "g_m_per_s2": G,
-        "cases": rows,
-    });
-    let mut text = serde_json::to_string_pretty(&json)?;
-    text.push('\n');
-    write_file(&dir.join("summary.json"), text.as_bytes())?;
-    written.push("summary.json".into());
-
+    write_summaries(
+        &mut folder,
+        "bondsim demo: Margolis & Shim (2001), section 4",
+        STEADY_FROM,
+        &rows,
+    )?;
     let files: Vec<&str> = CASES.iter().map(|c| c.file).collect();
+    let written = folder
+        .commit(serde_json::json!({
+            "command": "demo",
+            "scenarios": files.iter().map(|f| format!("scenarios/{f} (built in)")).collect::<Vec<_>>(),
+        }))
+        .map_err(RunError::from)?;
+
     writeln!(out, "demo: scenarios {} (built in)", files.join(", "))?;
     writeln!(out)?;
     out.write_all(summary::text_table(&rows).as_bytes())?;
     writeln!(out)?;
     writeln!(out, "wrote {}: {}", dir.display(), written.join(", "))?;
     Ok(())
-}
-
-fn write_file(path: &Path, bytes: &[u8]) -> Result<(), RunError> {
-    std::fs::write(path, bytes).map_err(|source| RunError::Write {
-        path: path.display().to_string(),
-        source,
-    })
 }
 
 /// Figs. 8-14 of the paper from the traces of [`CASES`], in order.

@@ -2,18 +2,18 @@
 //! as a CSV trace, PNG plots and a summary on stdout. The output-folder,
 //! trace and progress helpers here are shared with `bondsim demo`.
 
-use std::fs::File;
-use std::io::{BufWriter, IsTerminal, Write};
+use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
 
 use bondsim_sim::runner::{Progress, SimError, Simulation};
-use bondsim_sim::trace::{Trace, TraceError};
+use bondsim_sim::trace::Trace;
 use bondsim_sim::vehicle_plant::{RunSetupError, VehiclePlant, simulation_from_file};
 use clap::Args;
 use indicatif::{MultiProgress, ProgressBar, ProgressStyle};
 use thiserror::Error;
 
 use crate::error::CliError;
+use crate::output_dir::{OutputDir, OutputError};
 use crate::plot::{self, Chart, PlotError, Series};
 use crate::summary::{self, G, STEADY_FROM, Summary, SummaryError};
 
@@ -51,38 +51,9 @@ pub enum RunError {
         /// The scenario.
         scenario: String,
     },
-    /// The output folder has files and `--force` was not given.
-    #[error(
-        "output folder {dir} is not empty; pass --force to write into it anyway (files of the same name are replaced)"
-    )]
-    OutputNotEmpty {
-        /// The folder.
-        dir: String,
-    },
-    /// The output folder cannot be used.
-    #[error("output folder {dir}: {message}")]
-    OutputDir {
-        /// The folder.
-        dir: String,
-        /// What is wrong.
-        message: String,
-    },
-    /// A file could not be written.
-    #[error("{path}: cannot write: {source}")]
-    Write {
-        /// The file.
-        path: String,
-        /// The cause.
-        source: std::io::Error,
-    },
-    /// The trace could not be encoded.
-    #[error("{path}: cannot write the trace: {source}")]
-    Trace {
-        /// The CSV file.
-        path: String,
-        /// The cause.
-        source: TraceError,
-    },
+    /// The output folder cannot be used or a file in it not written.
+    #[error(transparent)]
+    Output(#[from] OutputError),
     /// A figure could not be drawn.
     #[error(transparent)]
     Plot(#[from] PlotError),
@@ -106,6 +77,11 @@ fn default_out_dir(scenario: &Path) -> PathBuf {
 }
 
 /// Runs `bondsim run`, writing the summary to `out`.
+///
+/// The output folder is checked before the simulation starts and filled
+/// atomically (see [`crate::output_dir`]): `trace.csv`, its column units in
+/// `trace.json`, the figures, `summary.md`, `summary.json` and
+/// `manifest.json`.
 pub fn run(args: RunArgs, out: &mut dyn Write) -> Result<(), CliError> {
     let label = args.scenario.display().to_string();
     let stem = args
@@ -117,16 +93,21 @@ pub fn run(args: RunArgs, out: &mut dyn Write) -> Result<(), CliError> {
         .out
         .clone()
         .unwrap_or_else(|| default_out_dir(&args.scenario));
-    prepare_out_dir(&dir, args.force)?;
+    let mut folder = OutputDir::prepare(&dir, args.force).map_err(RunError::from)?;
 
     let bar = progress_bar(None, &stem, sim.config().duration);
     let trace = run_simulation(&mut sim, &label, &bar)?;
     bar.finish_and_clear();
 
-    write_trace(&trace, &dir.join("trace.csv"))?;
+    write_trace(&mut folder, "trace.csv", &trace)?;
+    let units = trace_units(sim.plant(), &trace);
+    write_trace_units(&mut folder, "trace.json", &trace, &units)?;
     let figures = run_figures(&stem, &trace)?;
     for (name, charts) in &figures {
-        plot::draw_stacked(&dir.join(name), charts).map_err(RunError::from)?;
+        plot::draw_stacked(&folder.path(name), charts).map_err(RunError::from)?;
+        folder
+            .record(name, charts[0].title.as_str())
+            .map_err(RunError::from)?;
     }
     let end = trace
         .column("t")
@@ -138,6 +119,14 @@ pub fn run(args: RunArgs, out: &mut dyn Write) -> Result<(), CliError> {
         0.5 * end
     };
     let summary = Summary::from_trace(&stem, &trace, from).map_err(RunError::from)?;
+    let rows = std::slice::from_ref(&summary);
+    write_summaries(&mut folder, &format!("bondsim run: {label}"), from, rows)?;
+    let written = folder
+        .commit(serde_json::json!({
+            "command": "run",
+            "scenario": label,
+        }))
+        .map_err(RunError::from)?;
 
     writeln!(
         out,
@@ -146,46 +135,31 @@ pub fn run(args: RunArgs, out: &mut dyn Write) -> Result<(), CliError> {
         trace.len(),
         trace.columns().len()
     )?;
-    let names: Vec<&str> = figures.iter().map(|(n, _)| *n).collect();
-    writeln!(
-        out,
-        "wrote {}: trace.csv, {}",
-        dir.display(),
-        names.join(", ")
-    )?;
+    writeln!(out, "wrote {}: {}", dir.display(), written.join(", "))?;
     writeln!(out)?;
-    out.write_all(summary::text_table(&[summary]).as_bytes())?;
+    out.write_all(summary::text_table(rows).as_bytes())?;
     Ok(())
 }
 
-/// Makes sure `dir` can receive the output: creates it if missing; refuses
-/// a non-empty folder unless `force`.
-pub fn prepare_out_dir(dir: &Path, force: bool) -> Result<(), RunError> {
-    let name = dir.display().to_string();
-    if dir.exists() && !dir.is_dir() {
-        return Err(RunError::OutputDir {
-            dir: name,
-            message: "exists and is not a folder".into(),
-        });
-    }
-    match std::fs::read_dir(dir) {
-        Ok(mut entries) => {
-            if !force && entries.next().is_some() {
-                return Err(RunError::OutputNotEmpty { dir: name });
-            }
-            Ok(())
-        }
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
-            std::fs::create_dir_all(dir).map_err(|e| RunError::OutputDir {
-                dir: name,
-                message: format!("cannot create: {e}"),
-            })
-        }
-        Err(e) => Err(RunError::OutputDir {
-            dir: name,
-            message: format!("cannot read: {e}"),
-        }),
-    }
+/// Writes `summary.md` and `summary.json` for `rows` (steady-state window
+/// from `from` s).
+pub fn write_summaries(
+    folder: &mut OutputDir,
+    title: &str,
+    from: f64,
+    rows: &[Summary],
+) -> Result<(), RunError> {
+    let md = summary::markdown(title, rows);
+    folder.write("summary.md", "summary table (markdown)", md.as_bytes())?;
+    let json = serde_json::json!({
+        "steady_from_s": from,
+        "g_m_per_s2": G,
+        "cases": rows,
+    });
+    let mut text = serde_json::to_string_pretty(&json).unwrap_or_default();
+    text.push('\n');
+    folder.write("summary.json", "summary (JSON)", text.as_bytes())?;
+    Ok(())
 }
 
 /// A progress bar for a run of `duration` simulated seconds, drawn on
@@ -226,19 +200,71 @@ pub fn run_simulation(
     })
 }
 
-/// Writes `trace` as CSV (header row, SI units) to `path`.
-pub fn write_trace(trace: &Trace, path: &Path) -> Result<(), RunError> {
-    let name = || path.display().to_string();
-    let file = File::create(path).map_err(|source| RunError::Write {
-        path: name(),
-        source,
-    })?;
-    trace
-        .write_csv(BufWriter::new(file))
-        .map_err(|source| RunError::Trace {
-            path: name(),
-            source,
+/// Writes `trace` as CSV (header row, SI units) as `name`.
+pub fn write_trace(folder: &mut OutputDir, name: &str, trace: &Trace) -> Result<(), RunError> {
+    folder
+        .create(name, "trace: one row per output sample, SI units", |w| {
+            trace.write_csv(w)
         })
+        .map_err(RunError::from)
+}
+
+/// The unit of trace column `name` of a run of `plant`: the runner's own
+/// columns, then the vehicle model's outputs and inputs; `measured_<x>`
+/// has the unit of `<x>`. "1" for a dimensionless column.
+pub fn column_unit(plant: &VehiclePlant, name: &str) -> String {
+    let name = name.strip_prefix("measured_").unwrap_or(name);
+    let unit = match name {
+        "t" => "s".to_string(),
+        "yaw_rate_ref" | "handwheel_rate" => "rad/s".into(),
+        "driver_delta" | "handwheel_angle" => "rad".into(),
+        _ => {
+            let model = plant.vehicle().model();
+            model
+                .outputs()
+                .iter()
+                .chain(model.inputs())
+                .find(|s| s.name == name)
+                .map_or_else(String::new, |s| s.unit.clone())
+        }
+    };
+    if unit.is_empty() { "1".into() } else { unit }
+}
+
+/// The unit of every column of `trace`, in order.
+pub fn trace_units(plant: &VehiclePlant, trace: &Trace) -> Vec<String> {
+    trace
+        .columns()
+        .iter()
+        .map(|c| column_unit(plant, c))
+        .collect()
+}
+
+/// Writes the sidecar `name` (JSON) giving each column of the trace CSV its
+/// unit, so the CSV header can stay plain names.
+pub fn write_trace_units(
+    folder: &mut OutputDir,
+    name: &str,
+    trace: &Trace,
+    units: &[String],
+) -> Result<(), RunError> {
+    let columns: Vec<_> = trace
+        .columns()
+        .iter()
+        .zip(units)
+        .enumerate()
+        .map(|(i, (c, u))| serde_json::json!({"index": i, "name": c, "unit": u}))
+        .collect();
+    let doc = serde_json::json!({
+        "rows": trace.len(),
+        "columns": columns,
+        "note": "SI units; angles in rad; unit \"1\" = dimensionless",
+    });
+    let mut text = serde_json::to_string_pretty(&doc).unwrap_or_default();
+    text.push('\n');
+    folder
+        .write(name, "units of the trace columns", text.as_bytes())
+        .map_err(RunError::from)
 }
 
 /// The trace column `name`, or an error naming the run.
