@@ -1,15 +1,30 @@
-//! Line charts written as PNG files.
+//! Line charts written as PNG or SVG files: the figure style shared by
+//! every command (`run`, `demo`, and the commands drawing their own data).
 //!
-//! A small helper over plotters' bitmap backend: a [`Chart`] is a title, two
-//! axis labels (with units) and a list of [`Series`] of (x, y) points. The
-//! text is drawn with the DejaVu Sans font embedded in the binary, so no
-//! system font library is needed.
+//! A [`Chart`] is a title, two axis labels (with units) and a list of
+//! [`Series`] of (x, y) points. The text is drawn with the DejaVu Sans font
+//! embedded in the binary, so no system font library is needed.
+//!
+//! Style rules, the same in every figure:
+//! * one colour per case across all figures of a command: give the case's
+//!   index to [`case_color`];
+//! * references black and dashed ([`Series::reference`]);
+//! * the legend sits in a strip below the plot, never over the data;
+//! * PNG glyphs are placed with their side bearings (plotters 0.3.7 drops
+//!   the left side bearing of every glyph, which spread "time" into
+//!   "tim e"; [`GlyphBackend`] draws the text itself);
+//! * the format follows the file extension: `.svg` gives SVG (text kept as
+//!   text), anything else PNG.
 
 use std::path::Path;
 use std::sync::OnceLock;
 
+use ab_glyph::{Font, FontRef, ScaleFont};
 use plotters::coord::Shift;
 use plotters::prelude::*;
+use plotters_backend::{
+    BackendColor, BackendCoord, BackendTextStyle, DrawingErrorKind, text_anchor,
+};
 use thiserror::Error;
 
 /// Width and height of a single-panel figure \[px\].
@@ -31,14 +46,37 @@ const PALETTE: [RGBColor; 6] = [
 /// Colour of reference curves.
 pub const REFERENCE: RGBColor = RGBColor(0, 0, 0);
 
-/// Colour of curves shown only for comparison.
-pub const COMPARISON: RGBColor = RGBColor(150, 150, 150);
+/// The colour of case number `index` (0-based) of a command: the same
+/// case has the same colour in every figure.
+pub fn case_color(index: usize) -> RGBColor {
+    PALETTE[index % PALETTE.len()]
+}
+
+/// Image format of the figures (`--figures`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
+pub enum Format {
+    /// Portable Network Graphics, 900 px wide.
+    #[default]
+    Png,
+    /// Scalable Vector Graphics, text kept as text.
+    Svg,
+}
+
+impl Format {
+    /// The file extension, without the dot.
+    pub fn extension(self) -> &'static str {
+        match self {
+            Format::Png => "png",
+            Format::Svg => "svg",
+        }
+    }
+}
 
 /// Why a figure could not be drawn.
 #[derive(Debug, Error)]
 #[error("{path}: cannot draw the figure: {message}")]
 pub struct PlotError {
-    /// The PNG file.
+    /// The image file.
     pub path: String,
     /// What went wrong.
     pub message: String,
@@ -136,28 +174,40 @@ impl Chart {
     }
 }
 
-/// Registers the embedded font as plotters' `sans-serif` family, once.
+/// The embedded font's bytes (DejaVu Sans).
+const FONT_BYTES: &[u8] = include_bytes!("../../../assets/fonts/DejaVuSans.ttf");
+
+/// Registers the embedded font as plotters' `sans-serif` family, once
+/// (plotters uses it to measure text and for SVG).
 fn register_font() -> Result<(), String> {
     static REGISTERED: OnceLock<Result<(), String>> = OnceLock::new();
     REGISTERED
         .get_or_init(|| {
-            plotters::style::register_font(
-                "sans-serif",
-                FontStyle::Normal,
-                include_bytes!("../../../assets/fonts/DejaVuSans.ttf"),
-            )
-            .map_err(|_| "the embedded font DejaVuSans.ttf is not a valid font".to_string())
+            plotters::style::register_font("sans-serif", FontStyle::Normal, FONT_BYTES)
+                .map_err(|_| "the embedded font DejaVuSans.ttf is not a valid font".to_string())
         })
         .clone()
 }
 
-/// Draws `chart` into the PNG file `path` ([`SIZE`] pixels).
+/// The embedded font for [`GlyphBackend`].
+fn glyph_font() -> Result<&'static FontRef<'static>, String> {
+    static FONT: OnceLock<Option<FontRef<'static>>> = OnceLock::new();
+    FONT.get_or_init(|| FontRef::try_from_slice(FONT_BYTES).ok())
+        .as_ref()
+        .ok_or_else(|| "the embedded font DejaVuSans.ttf is not a valid font".to_string())
+}
+
+/// Draws `chart` into `path` ([`SIZE`] pixels); SVG if `path` ends in
+/// `.svg`, PNG otherwise.
 pub fn draw(path: &Path, chart: &Chart) -> Result<(), PlotError> {
     draw_stacked(path, std::slice::from_ref(chart))
 }
 
-/// Draws `charts` one above the other into the PNG file `path`, sharing
-/// nothing but the image (each panel has its own axes and legend).
+/// Draws `charts` one above the other into `path` (SVG if it ends in
+/// `.svg`, PNG otherwise), sharing nothing but the image (each panel has
+/// its own axes and legend). The image is rendered in memory and written
+/// in one go, so a failure names the file and the operating system's
+/// reason, never a half-drawn image.
 pub fn draw_stacked(path: &Path, charts: &[Chart]) -> Result<(), PlotError> {
     let fail = |message: String| PlotError {
         path: path.display().to_string(),
@@ -169,35 +219,141 @@ pub fn draw_stacked(path: &Path, charts: &[Chart]) -> Result<(), PlotError> {
     } else {
         PANEL_HEIGHT * charts.len() as u32
     };
-    let root = BitMapBackend::new(path, (SIZE.0, height)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| fail(e.to_string()))?;
+    let size = (SIZE.0, height);
+    let svg = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("svg"));
+    let bytes = if svg {
+        let mut text = String::new();
+        {
+            let root = SVGBackend::with_string(&mut text, size).into_drawing_area();
+            paint(&root, charts).map_err(fail)?;
+            root.present().map_err(|e| fail(e.to_string()))?;
+        }
+        text.into_bytes()
+    } else {
+        let font = glyph_font().map_err(fail)?;
+        let mut pixels = vec![0u8; size.0 as usize * size.1 as usize * 3];
+        {
+            let backend = GlyphBackend {
+                inner: BitMapBackend::with_buffer(&mut pixels, size),
+                font,
+            };
+            let root = backend.into_drawing_area();
+            paint(&root, charts).map_err(fail)?;
+            root.present().map_err(|e| fail(e.to_string()))?;
+        }
+        encode_png(&pixels, size).map_err(fail)?
+    };
+    std::fs::write(path, bytes).map_err(|e| fail(format!("cannot write: {e}")))
+}
+
+/// Encodes an RGB buffer as PNG.
+fn encode_png(rgb: &[u8], (w, h): (u32, u32)) -> Result<Vec<u8>, String> {
+    use image::ImageEncoder;
+    let mut out = Vec::new();
+    image::codecs::png::PngEncoder::new(&mut out)
+        .write_image(rgb, w, h, image::ColorType::Rgb8)
+        .map_err(|e| format!("cannot encode the PNG: {e}"))?;
+    Ok(out)
+}
+
+fn paint<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    charts: &[Chart],
+) -> Result<(), String> {
+    root.fill(&WHITE).map_err(|e| e.to_string())?;
     let panels = root.split_evenly((charts.len().max(1), 1));
     for (panel, chart) in panels.iter().zip(charts) {
-        draw_panel(panel, chart).map_err(fail)?;
+        draw_panel(panel, chart)?;
     }
-    root.present().map_err(|e| fail(e.to_string()))?;
     Ok(())
 }
 
 const MARGIN: u32 = 12;
 const X_LABEL_AREA: u32 = 50;
 const Y_LABEL_AREA: u32 = 80;
+/// Height of one legend row \[px\].
+const LEGEND_ROW: u32 = 24;
+/// Length of the line sample in a legend entry \[px\].
+const LEGEND_SAMPLE: i32 = 26;
+/// Legend label size \[px\].
+const LEGEND_FONT: u32 = 15;
 
-fn draw_panel(area: &DrawingArea<BitMapBackend<'_>, Shift>, chart: &Chart) -> Result<(), String> {
+/// The colour of each series: its own, or the next palette colour.
+fn series_colors(series: &[Series]) -> Vec<RGBColor> {
+    let mut next = 0;
+    series
+        .iter()
+        .map(|s| {
+            s.color.unwrap_or_else(|| {
+                let c = PALETTE[next % PALETTE.len()];
+                next += 1;
+                c
+            })
+        })
+        .collect()
+}
+
+/// Lays the legend entries of `widths` (text widths \[px\]) out in rows of
+/// at most `avail` px: the (row, x offset) of each entry.
+fn legend_layout(widths: &[u32], avail: u32) -> Vec<(u32, u32)> {
+    let mut out = Vec::with_capacity(widths.len());
+    let (mut row, mut x) = (0, 0);
+    for &w in widths {
+        let entry = LEGEND_SAMPLE as u32 + 8 + w + 28;
+        if x > 0 && x + entry > avail {
+            row += 1;
+            x = 0;
+        }
+        out.push((row, x));
+        x += entry;
+    }
+    out
+}
+
+fn draw_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    chart: &Chart,
+) -> Result<(), String> {
     let e = |e: DrawingAreaErrorKind<_>| e.to_string();
     let area = area
         .titled(&chart.title, ("sans-serif", 22).into_font())
         .map_err(e)?;
+    let colors = series_colors(&chart.series);
     let (w, h) = area.dim_in_pixel();
+
+    // The legend strip below the plot (only when there is more than one
+    // curve to tell apart).
+    let legend_font = TextStyle::from(("sans-serif", LEGEND_FONT).into_font());
+    let widths: Vec<u32> = chart
+        .series
+        .iter()
+        .map(|s| {
+            area.estimate_text_size(&s.label, &legend_font)
+                .map_or(0, |d| d.0)
+        })
+        .collect();
+    let left = MARGIN + Y_LABEL_AREA;
+    let layout = legend_layout(&widths, w.saturating_sub(left + 3 * MARGIN));
+    let rows = if chart.series.len() > 1 {
+        layout.last().map_or(0, |l| l.0 + 1)
+    } else {
+        0
+    };
+    let legend_h = if rows > 0 { rows * LEGEND_ROW + 6 } else { 0 };
+    let (plot_area, legend_area) = area.split_vertically(h.saturating_sub(legend_h));
+
+    let (_, ph) = plot_area.dim_in_pixel();
     let plot_px = (
         f64::from(w.saturating_sub(2 * MARGIN + Y_LABEL_AREA).max(1)),
-        f64::from(h.saturating_sub(2 * MARGIN + X_LABEL_AREA).max(1)),
+        f64::from(ph.saturating_sub(2 * MARGIN + X_LABEL_AREA).max(1)),
     );
     let (mut xr, mut yr) = ranges(&chart.series);
     if chart.equal_aspect {
         (xr, yr) = equalise(xr, yr, plot_px);
     }
-    let mut ctx = ChartBuilder::on(&area)
+    let mut ctx = ChartBuilder::on(&plot_area)
         .margin(MARGIN)
         .margin_right(3 * MARGIN)
         .x_label_area_size(X_LABEL_AREA)
@@ -216,13 +372,7 @@ fn draw_panel(area: &DrawingArea<BitMapBackend<'_>, Shift>, chart: &Chart) -> Re
         .light_line_style(RGBColor(244, 244, 244))
         .draw()
         .map_err(e)?;
-    let mut next = 0;
-    for s in &chart.series {
-        let color = s.color.unwrap_or_else(|| {
-            let c = PALETTE[next % PALETTE.len()];
-            next += 1;
-            c
-        });
+    for (s, &color) in chart.series.iter().zip(&colors) {
         let style = color.stroke_width(2);
         // Successive points on the same pixel are dropped (nothing to draw).
         let mut points: Vec<(f64, f64)> = Vec::with_capacity(s.x.len());
@@ -236,7 +386,7 @@ fn draw_panel(area: &DrawingArea<BitMapBackend<'_>, Shift>, chart: &Chart) -> Re
                 }
             }
         }
-        let drawn = match s.style {
+        match s.style {
             // One path per segment: plotters joins the segments of a wide
             // path with unbounded miters, which shoot stray lines across
             // the figure on noisy data (plotters issue #549).
@@ -251,23 +401,190 @@ fn draw_panel(area: &DrawingArea<BitMapBackend<'_>, Shift>, chart: &Chart) -> Re
                 .draw_series(DashedLineSeries::new(points, 10, 6, style))
                 .map_err(e)?,
         };
-        let dashed = s.style == LineStyle::Dashed;
-        drawn.label(s.label.as_str()).legend(move |(x, y)| {
-            let to = if dashed { x + 9 } else { x + 22 };
-            PathElement::new(vec![(x, y), (to, y)], color.stroke_width(2))
-        });
     }
-    if chart.series.len() > 1 {
-        ctx.configure_series_labels()
-            .position(legend_position(&chart.series, xr, yr))
-            .label_font(("sans-serif", 15))
-            .background_style(WHITE.mix(0.85))
-            .border_style(RGBColor(170, 170, 170))
-            .margin(12)
-            .draw()
-            .map_err(e)?;
+    if rows > 0 {
+        for ((s, &color), &(row, x)) in chart.series.iter().zip(&colors).zip(&layout) {
+            let x0 = (left + x) as i32;
+            let y = (row * LEGEND_ROW + LEGEND_ROW / 2) as i32;
+            let sample = if s.style == LineStyle::Dashed {
+                vec![
+                    vec![(x0, y), (x0 + 10, y)],
+                    vec![(x0 + 16, y), (x0 + LEGEND_SAMPLE, y)],
+                ]
+            } else {
+                vec![vec![(x0, y), (x0 + LEGEND_SAMPLE, y)]]
+            };
+            for seg in sample {
+                legend_area
+                    .draw(&PathElement::new(seg, color.stroke_width(2)))
+                    .map_err(e)?;
+            }
+            let font = legend_font
+                .clone()
+                .pos(text_anchor::Pos::new(
+                    text_anchor::HPos::Left,
+                    text_anchor::VPos::Center,
+                ))
+                .color(&BLACK);
+            legend_area
+                .draw(&Text::new(
+                    s.label.as_str(),
+                    (x0 + LEGEND_SAMPLE + 8, y),
+                    font,
+                ))
+                .map_err(e)?;
+        }
     }
     Ok(())
+}
+
+/// A drawing backend that draws text itself, glyph by glyph at its exact
+/// advance and side bearing, and passes everything else to `inner`.
+///
+/// plotters 0.3.7 (`style/font/ab_glyph.rs`) places each glyph's bitmap at
+/// the pen position without the glyph's left side bearing, so letters
+/// with a small bearing (m, n) are followed by a visible gap. The vertical
+/// placement and the text box (used for anchoring) are plotters' own, so
+/// labels stay where plotters lays them out.
+pub struct GlyphBackend<'f, B: DrawingBackend> {
+    inner: B,
+    font: &'f FontRef<'static>,
+}
+
+impl<B: DrawingBackend> GlyphBackend<'_, B> {
+    /// The pixels of `text` at `size` px: (x, y, coverage), with x from the
+    /// pen's start and y from the top of plotters' text box.
+    fn glyph_pixels(&self, text: &str, size: f32) -> Vec<(i32, i32, f32)> {
+        let font = self.font.as_scaled(size);
+        let mut out = Vec::new();
+        let mut pen = 0f32;
+        let mut prev = None;
+        for c in text.chars() {
+            let id = font.glyph_id(c);
+            if let Some(p) = prev {
+                pen += font.kern(p, id);
+            }
+            prev = Some(id);
+            let glyph = id.with_scale_and_position(size, ab_glyph::point(pen, 0.0));
+            if let Some(outline) = font.outline_glyph(glyph) {
+                let r = outline.px_bounds();
+                let (x0, y0) = (r.min.x as i32, (size / 2.0 + r.min.y) as i32);
+                outline.draw(|x, y, cov| out.push((x0 + x as i32, y0 + y as i32, cov)));
+            }
+            pen += font.h_advance(id);
+        }
+        out
+    }
+}
+
+impl<B: DrawingBackend> DrawingBackend for GlyphBackend<'_, B> {
+    type ErrorType = B::ErrorType;
+
+    fn get_size(&self) -> (u32, u32) {
+        self.inner.get_size()
+    }
+    fn ensure_prepared(&mut self) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
+        self.inner.ensure_prepared()
+    }
+    fn present(&mut self) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
+        self.inner.present()
+    }
+    fn draw_pixel(
+        &mut self,
+        point: BackendCoord,
+        color: BackendColor,
+    ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
+        self.inner.draw_pixel(point, color)
+    }
+    fn draw_line<S: plotters_backend::BackendStyle>(
+        &mut self,
+        from: BackendCoord,
+        to: BackendCoord,
+        style: &S,
+    ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
+        self.inner.draw_line(from, to, style)
+    }
+    fn draw_rect<S: plotters_backend::BackendStyle>(
+        &mut self,
+        upper_left: BackendCoord,
+        bottom_right: BackendCoord,
+        style: &S,
+        fill: bool,
+    ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
+        self.inner.draw_rect(upper_left, bottom_right, style, fill)
+    }
+    fn draw_path<S: plotters_backend::BackendStyle, I: IntoIterator<Item = BackendCoord>>(
+        &mut self,
+        path: I,
+        style: &S,
+    ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
+        self.inner.draw_path(path, style)
+    }
+    fn draw_circle<S: plotters_backend::BackendStyle>(
+        &mut self,
+        center: BackendCoord,
+        radius: u32,
+        style: &S,
+        fill: bool,
+    ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
+        self.inner.draw_circle(center, radius, style, fill)
+    }
+    fn fill_polygon<S: plotters_backend::BackendStyle, I: IntoIterator<Item = BackendCoord>>(
+        &mut self,
+        vert: I,
+        style: &S,
+    ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
+        self.inner.fill_polygon(vert, style)
+    }
+    fn blit_bitmap(
+        &mut self,
+        pos: BackendCoord,
+        size: (u32, u32),
+        src: &[u8],
+    ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
+        self.inner.blit_bitmap(pos, size, src)
+    }
+
+    fn draw_text<S: BackendTextStyle>(
+        &mut self,
+        text: &str,
+        style: &S,
+        pos: BackendCoord,
+    ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
+        let color = style.color();
+        if color.alpha == 0.0 {
+            return Ok(());
+        }
+        // Anchoring as plotters' default `draw_text`.
+        let ((min_x, min_y), (max_x, max_y)) = style
+            .layout_box(text)
+            .map_err(|e| DrawingErrorKind::FontError(Box::new(e)))?;
+        let (width, height) = (max_x - min_x, max_y - min_y);
+        let dx = match style.anchor().h_pos {
+            text_anchor::HPos::Left => 0,
+            text_anchor::HPos::Right => -width,
+            text_anchor::HPos::Center => -width / 2,
+        };
+        let dy = match style.anchor().v_pos {
+            text_anchor::VPos::Top => 0,
+            text_anchor::VPos::Center => -height / 2,
+            text_anchor::VPos::Bottom => -height,
+        };
+        let trans = style.transform();
+        let (w, h) = self.get_size();
+        for (x, y, cov) in self.glyph_pixels(text, style.size() as f32) {
+            let (x, y) = trans.transform(x + dx - min_x, y + dy - min_y);
+            let (x, y) = (pos.0 + x, pos.1 + y);
+            if x >= 0 && x < w as i32 && y >= 0 && y < h as i32 {
+                let c = BackendColor {
+                    alpha: color.alpha * f64::from(cov.clamp(0.0, 1.0)),
+                    rgb: color.rgb,
+                };
+                self.inner.draw_pixel((x, y), c)?;
+            }
+        }
+        Ok(())
+    }
 }
 
 /// Decimals that tell the ticks of `range` apart (about ten ticks).
@@ -325,34 +642,6 @@ fn equalise(xr: (f64, f64), yr: (f64, f64), px: (f64, f64)) -> ((f64, f64), (f64
     (grow(xr, scale * px.0), grow(yr, scale * px.1))
 }
 
-/// The corner of the plot with the fewest curve points under the legend box.
-fn legend_position(series: &[Series], xr: (f64, f64), yr: (f64, f64)) -> SeriesLabelPosition {
-    // The legend covers about this fraction of the plot's width and height.
-    let (fw, fh) = (0.35, 0.12 + 0.07 * series.len() as f64);
-    let corners = [
-        (SeriesLabelPosition::UpperRight, 1.0, 1.0),
-        (SeriesLabelPosition::UpperLeft, 0.0, 1.0),
-        (SeriesLabelPosition::LowerRight, 1.0, 0.0),
-        (SeriesLabelPosition::LowerLeft, 0.0, 0.0),
-    ];
-    let mut best = (SeriesLabelPosition::UpperRight, usize::MAX);
-    for (pos, cx, cy) in corners {
-        let count = series
-            .iter()
-            .flat_map(|s| s.x.iter().zip(&s.y))
-            .filter(|(x, y)| {
-                let u = (**x - xr.0) / (xr.1 - xr.0);
-                let v = (**y - yr.0) / (yr.1 - yr.0);
-                (u - cx).abs() <= fw && (v - cy).abs() <= fh
-            })
-            .count();
-        if count < best.1 {
-            best = (pos, count);
-        }
-    }
-    best.0
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -389,18 +678,74 @@ mod tests {
     }
 
     #[test]
-    fn legend_avoids_the_curve() {
-        // A rising curve leaves the upper-left corner free.
-        let x: Vec<f64> = (0..100).map(f64::from).collect();
-        let y = x.clone();
-        let s = [
-            Series::new("a", x.clone(), y.clone()),
-            Series::new("b", x, y),
-        ];
-        let pos = legend_position(&s, (0.0, 99.0), (0.0, 99.0));
-        assert!(matches!(
-            pos,
-            SeriesLabelPosition::UpperLeft | SeriesLabelPosition::LowerRight
-        ));
+    fn legend_entries_wrap_into_rows() {
+        let l = legend_layout(&[100, 100, 100], 800);
+        assert_eq!(l.iter().map(|e| e.0).collect::<Vec<_>>(), [0, 0, 0]);
+        assert_eq!(l[1].1, LEGEND_SAMPLE as u32 + 8 + 100 + 28);
+        let l = legend_layout(&[500, 500], 800);
+        assert_eq!(l, [(0, 0), (1, 0)]);
+    }
+
+    /// Columns of the image that hold ink, as runs of inked columns.
+    fn ink_runs(text: &str) -> Vec<(i32, i32)> {
+        let font = glyph_font().unwrap();
+        let mut buf = vec![0u8; 3];
+        let b = GlyphBackend {
+            inner: BitMapBackend::with_buffer(&mut buf, (1, 1)),
+            font,
+        };
+        let mut cols: Vec<i32> = b
+            .glyph_pixels(text, 17.0)
+            .into_iter()
+            .filter(|p| p.2 > 0.3)
+            .map(|p| p.0)
+            .collect();
+        cols.sort_unstable();
+        cols.dedup();
+        let mut runs: Vec<(i32, i32)> = Vec::new();
+        for c in cols {
+            match runs.last_mut() {
+                Some(r) if c <= r.1 + 1 => r.1 = c,
+                _ => runs.push((c, c)),
+            }
+        }
+        runs
+    }
+
+    #[test]
+    fn letters_are_evenly_spaced() {
+        // "time" in plotters 0.3.7 had a gap of about 4 px after the m
+        // (drawn as "tim e"); with side bearings every gap between these
+        // letters is at most 2 px at 17 px.
+        for word in ["time", "command", "hand"] {
+            let runs = ink_runs(word);
+            let gaps: Vec<i32> = runs.windows(2).map(|w| w[1].0 - w[0].1 - 1).collect();
+            assert!(gaps.iter().all(|&g| g <= 2), "{word}: gaps {gaps:?}");
+        }
+    }
+
+    #[test]
+    fn png_and_svg_files_are_written() {
+        let dir = std::env::temp_dir().join(format!("bondsim-plot-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let chart = Chart::new("t", "time t [s]", "y [m]")
+            .with(Series::new("a", vec![0.0, 1.0], vec![0.0, 1.0]))
+            .with(Series::reference("b", vec![0.0, 1.0], vec![1.0, 0.0]));
+        draw(&dir.join("a.png"), &chart).unwrap();
+        draw(&dir.join("a.svg"), &chart).unwrap();
+        let png = std::fs::read(dir.join("a.png")).unwrap();
+        assert_eq!(&png[1..4], b"PNG");
+        let svg = std::fs::read_to_string(dir.join("a.svg")).unwrap();
+        assert!(svg.contains("<svg") && svg.contains("time t [s]"));
+        // A folder where the file should be: a plain message, no Debug text.
+        let e = draw(&dir, &chart).unwrap_err().to_string();
+        assert!(e.contains("cannot write") && !e.contains("Os {"), "{e}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn case_colours_are_stable() {
+        assert_eq!(case_color(1), case_color(1 + PALETTE.len()));
+        assert_ne!(case_color(0), case_color(1));
     }
 }

@@ -23,7 +23,7 @@ use super::run::{
 };
 use crate::error::CliError;
 use crate::output_dir::OutputDir;
-use crate::plot::{self, COMPARISON, Chart, Series};
+use crate::plot::{self, Chart, Series, case_color};
 use crate::summary::{self, G, STEADY_FROM, Summary};
 
 /// Arguments of `bondsim demo`.
@@ -32,9 +32,13 @@ pub struct DemoArgs {
     /// Output folder for the traces, figures and summary.
     #[arg(long, value_name = "DIR", default_value = "out/demo")]
     pub out: PathBuf,
-    /// Write into a non-empty output folder, replacing files of the same name.
+    /// Replace the results of an earlier run in the output folder (other
+    /// files there are kept and listed in manifest.json).
     #[arg(long)]
     pub force: bool,
+    /// Image format of the figures.
+    #[arg(long, value_enum, default_value_t = plot::Format::Png)]
+    pub figures: plot::Format,
 }
 
 /// One demonstration case: its name (also the CSV's stem) and scenario.
@@ -124,9 +128,10 @@ pub fn run(args: DemoArgs, out: &mut dyn Write) -> Result<(), CliError> {
         write_trace(&mut folder, &format!("{}.csv", case.name), trace)?;
         write_trace_units(&mut folder, &format!("{}.json", case.name), trace, unit)?;
     }
-    for (file, chart) in figures(&traces)? {
-        plot::draw(&folder.path(file), &chart).map_err(RunError::from)?;
-        folder.record(file, &chart.title).map_err(RunError::from)?;
+    for (stem, chart) in figures(&traces)? {
+        let file = format!("{stem}.{}", args.figures.extension());
+        plot::draw(&folder.path(&file), &chart).map_err(RunError::from)?;
+        folder.record(&file, &chart.title).map_err(RunError::from)?;
     }
     let rows = CASES
         .iter()
@@ -167,7 +172,7 @@ fn figures(traces: &[Trace]) -> Result<Vec<(&'static str, Chart)>, RunError> {
     let t = |k: usize| c(k, "t");
 
     let fig08 = Chart::new("Fig. 8: yaw rate without yaw control", time, yaw)
-        .with(Series::new("uncontrolled", t(unc)?, c(unc, "yaw_rate")?))
+        .with(Series::new("uncontrolled", t(unc)?, c(unc, "yaw_rate")?).color(case_color(unc)))
         .with(Series::reference(
             reference,
             t(unc)?,
@@ -179,54 +184,55 @@ fn figures(traces: &[Trace]) -> Result<Vec<(&'static str, Chart)>, RunError> {
         time,
         "lateral acceleration a_y [g]",
     )
-    .with(Series::new("uncontrolled", t(unc)?, ay_g));
+    .with(Series::new("uncontrolled", t(unc)?, ay_g).color(case_color(unc)));
     let fig10 = Chart::new("Fig. 10: yaw rate with the steering controller", time, yaw)
-        .with(Series::new(
-            "steering control",
-            t(steer)?,
-            c(steer, "yaw_rate")?,
-        ))
+        .with(
+            Series::new("steering control", t(steer)?, c(steer, "yaw_rate")?)
+                .color(case_color(steer)),
+        )
         .with(Series::reference(
             reference,
             t(steer)?,
             c(steer, "yaw_rate_ref")?,
         ))
-        .with(Series::new("uncontrolled", t(unc)?, c(unc, "yaw_rate")?).color(COMPARISON));
-    let fig11 = Chart::new("Fig. 11: steering-motor current", time, current).with(Series::new(
-        "steering control",
-        t(steer)?,
-        c(steer, "steer_motor_current")?,
-    ));
+        .with(Series::new("uncontrolled", t(unc)?, c(unc, "yaw_rate")?).color(case_color(unc)));
+    let fig11 = Chart::new("Fig. 11: steering-motor current", time, current).with(
+        Series::new(
+            "steering control",
+            t(steer)?,
+            c(steer, "steer_motor_current")?,
+        )
+        .color(case_color(steer)),
+    );
     let fig12 = Chart::new("Fig. 12: yaw rate with the brake controller", time, yaw)
-        .with(Series::new(
-            "brake control",
-            t(brake)?,
-            c(brake, "yaw_rate")?,
-        ))
+        .with(
+            Series::new("brake control", t(brake)?, c(brake, "yaw_rate")?).color(case_color(brake)),
+        )
         .with(Series::reference(
             reference,
             t(brake)?,
             c(brake, "yaw_rate_ref")?,
         ))
-        .with(Series::new("uncontrolled", t(unc)?, c(unc, "yaw_rate")?).color(COMPARISON));
+        .with(Series::new("uncontrolled", t(unc)?, c(unc, "yaw_rate")?).color(case_color(unc)));
     let fig13 = Chart::new("Fig. 13: left-rear brake-motor current", time, current).with(
-        Series::new("brake control", t(brake)?, c(brake, "brake_current_rl")?),
+        Series::new("brake control", t(brake)?, c(brake, "brake_current_rl")?)
+            .color(case_color(brake)),
     );
     let fig14 = Chart::new(
         "Fig. 14: forward speed under steering and brake control",
         time,
         "forward speed u [m/s]",
     )
-    .with(Series::new("steering control", t(steer)?, c(steer, "u")?))
-    .with(Series::new("brake control", t(brake)?, c(brake, "u")?));
+    .with(Series::new("steering control", t(steer)?, c(steer, "u")?).color(case_color(steer)))
+    .with(Series::new("brake control", t(brake)?, c(brake, "u")?).color(case_color(brake)));
 
     Ok(vec![
-        ("fig08_yaw_uncontrolled.png", fig08),
-        ("fig09_lateral_acceleration.png", fig09),
-        ("fig10_yaw_steer_control.png", fig10),
-        ("fig11_steer_motor_current.png", fig11),
-        ("fig12_yaw_brake_control.png", fig12),
-        ("fig13_brake_current_rl.png", fig13),
-        ("fig14_forward_speed.png", fig14),
+        ("fig08_yaw_uncontrolled", fig08),
+        ("fig09_lateral_acceleration", fig09),
+        ("fig10_yaw_steer_control", fig10),
+        ("fig11_steer_motor_current", fig11),
+        ("fig12_yaw_brake_control", fig12),
+        ("fig13_brake_current_rl", fig13),
+        ("fig14_forward_speed", fig14),
     ])
 }

@@ -25,9 +25,13 @@ pub struct RunArgs {
     /// Output folder for trace.csv and the plots (default: `out/<scenario file stem>`).
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
-    /// Write into a non-empty output folder, replacing files of the same name.
+    /// Replace the results of an earlier run in the output folder (other
+    /// files there are kept and listed in manifest.json).
     #[arg(long)]
     pub force: bool,
+    /// Image format of the figures.
+    #[arg(long, value_enum, default_value_t = plot::Format::Png)]
+    pub figures: plot::Format,
 }
 
 /// Why `run` or `demo` failed. Every message names the file or folder.
@@ -103,10 +107,11 @@ pub fn run(args: RunArgs, out: &mut dyn Write) -> Result<(), CliError> {
     let units = trace_units(sim.plant(), &trace);
     write_trace_units(&mut folder, "trace.json", &trace, &units)?;
     let figures = run_figures(&stem, &trace)?;
-    for (name, charts) in &figures {
-        plot::draw_stacked(&folder.path(name), charts).map_err(RunError::from)?;
+    for (stem, charts) in &figures {
+        let name = format!("{stem}.{}", args.figures.extension());
+        plot::draw_stacked(&folder.path(&name), charts).map_err(RunError::from)?;
         folder
-            .record(name, charts[0].title.as_str())
+            .record(&name, charts[0].title.as_str())
             .map_err(RunError::from)?;
     }
     let end = trace
@@ -348,11 +353,11 @@ fn run_figures(case: &str, trace: &Trace) -> Result<Vec<(&'static str, Vec<Chart
     path.equal_aspect = true;
 
     Ok(vec![
-        ("yaw_rate.png", vec![yaw]),
-        ("lateral_acceleration.png", vec![ay]),
-        ("steering.png", vec![steer_angle, steer_current]),
-        ("brake_currents.png", vec![brakes]),
-        ("speed.png", vec![speed]),
-        ("trajectory.png", vec![path]),
+        ("yaw_rate", vec![yaw]),
+        ("lateral_acceleration", vec![ay]),
+        ("steering", vec![steer_angle, steer_current]),
+        ("brake_currents", vec![brakes]),
+        ("speed", vec![speed]),
+        ("trajectory", vec![path]),
     ])
 }
