@@ -1,22 +1,26 @@
 //! Key numbers of a run: how closely the yaw rate follows the neutral-steer
 //! reference, the lateral acceleration, the final speed and the peak
 //! actuator currents; as a text table, a markdown table and JSON.
+//!
+//! The numbers are metrics of the simulation library
+//! (`bondsim_sim::metrics::drive`); a metric that does not apply to the run
+//! (the yaw ratio of a straight run, say) is shown as `n/a` and given as
+//! `null` in JSON, with the reason under `not_applicable`.
 
+use std::collections::BTreeMap;
+
+use bondsim_sim::metrics::MetricValue;
+use bondsim_sim::metrics::drive::catalogue;
 use bondsim_sim::trace::Trace;
 use serde::Serialize;
 use thiserror::Error;
 
-/// Standard gravity used to express accelerations in g \[m/s^2\] (the
-/// vehicle model's value).
-pub const G: f64 = 9.81;
+pub use bondsim_sim::metrics::drive::{DEFAULT_STEADY_FROM as STEADY_FROM, G};
 
-/// Start of the steady-state window of the demonstration runs \[s\].
-pub const STEADY_FROM: f64 = 5.0;
-
-/// Why a summary could not be computed.
+/// Why a trace column could not be used.
 #[derive(Debug, Error)]
 pub enum SummaryError {
-    /// The trace lacks a column the summary needs.
+    /// The trace lacks a column a figure or the summary needs.
     #[error("{case}: the trace has no column `{column}`")]
     MissingColumn {
         /// The run.
@@ -24,21 +28,11 @@ pub enum SummaryError {
         /// The column.
         column: String,
     },
-    /// No trace row lies in the steady-state window.
-    #[error("{case}: no trace row at t >= {from} s (the run ends at {end} s)")]
-    EmptyWindow {
-        /// The run.
-        case: String,
-        /// Start of the window \[s\].
-        from: f64,
-        /// Last time in the trace \[s\].
-        end: f64,
-    },
 }
 
 /// The summary of one run. Means and ranges are over the steady-state
 /// window `t >= steady_from`; peaks are of the absolute value over the
-/// whole run.
+/// whole run. `None` = not applicable (the reason is in `not_applicable`).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Summary {
     /// The run's name.
@@ -46,81 +40,85 @@ pub struct Summary {
     /// Start of the steady-state window \[s\].
     pub steady_from: f64,
     /// Mean yaw rate divided by the mean neutral-steer yaw rate over the
-    /// window \[-\].
-    pub yaw_rate_ratio: f64,
+    /// window \[-\] (metric `yaw_ratio`).
+    pub yaw_rate_ratio: Option<f64>,
     /// Mean lateral acceleration over the window \[g\].
-    pub ay_mean_g: f64,
+    pub ay_mean_g: Option<f64>,
     /// Smallest lateral acceleration over the window \[g\].
-    pub ay_min_g: f64,
+    pub ay_min_g: Option<f64>,
     /// Largest lateral acceleration over the window \[g\].
-    pub ay_max_g: f64,
+    pub ay_max_g: Option<f64>,
     /// Forward speed at the end \[m/s\].
-    pub final_speed: f64,
+    pub final_speed: Option<f64>,
     /// Peak |steering-motor current| \[A\].
-    pub peak_steer_current: f64,
+    pub peak_steer_current: Option<f64>,
     /// Peak |left-rear brake-motor current| \[A\].
-    pub peak_brake_current_rl: f64,
+    pub peak_brake_current_rl: Option<f64>,
+    /// Metric name -> why it does not apply, for every `None` above.
+    pub not_applicable: BTreeMap<String, String>,
 }
+
+/// The metrics of the table, in column order: (metric name, decimals).
+const METRICS: [(&str, usize); 7] = [
+    ("yaw_ratio", 3),
+    ("ay_mean_g", 3),
+    ("ay_min_g", 3),
+    ("ay_max_g", 3),
+    ("final_speed", 2),
+    ("peak_steer_current", 2),
+    ("peak_brake_current_rl", 2),
+];
 
 impl Summary {
     /// Computes the summary of `trace` for the window `t >= steady_from`.
-    pub fn from_trace(case: &str, trace: &Trace, steady_from: f64) -> Result<Self, SummaryError> {
-        let col = |name: &str| {
-            trace
-                .column(name)
-                .ok_or_else(|| SummaryError::MissingColumn {
-                    case: case.to_string(),
-                    column: name.to_string(),
-                })
-        };
-        let t = col("t")?;
-        let r = col("yaw_rate")?;
-        let r_ref = col("yaw_rate_ref")?;
-        let ay = col("ay")?;
-        let u = col("u")?;
-        let steer = col("steer_motor_current")?;
-        let brake_rl = col("brake_current_rl")?;
-        let window: Vec<usize> = (0..t.len()).filter(|&i| t[i] >= steady_from).collect();
-        if window.is_empty() {
-            return Err(SummaryError::EmptyWindow {
-                case: case.to_string(),
-                from: steady_from,
-                end: t.last().copied().unwrap_or(0.0),
-            });
+    pub fn from_trace(case: &str, trace: &Trace, steady_from: f64) -> Self {
+        let set = catalogue(steady_from);
+        let mut not_applicable = BTreeMap::new();
+        let mut v = [None; 7];
+        for (slot, (name, _)) in v.iter_mut().zip(METRICS) {
+            match set.evaluate(name, trace) {
+                Ok(MetricValue::Value(x)) => *slot = Some(x),
+                Ok(MetricValue::NotApplicable { reason }) => {
+                    not_applicable.insert(name.to_string(), reason);
+                }
+                Err(e) => {
+                    not_applicable.insert(name.to_string(), e.to_string());
+                }
+            }
         }
-        let mean = |v: &[f64]| window.iter().map(|&i| v[i]).sum::<f64>() / window.len() as f64;
-        let min = |v: &[f64]| window.iter().map(|&i| v[i]).fold(f64::INFINITY, f64::min);
-        let max = |v: &[f64]| {
-            window
-                .iter()
-                .map(|&i| v[i])
-                .fold(f64::NEG_INFINITY, f64::max)
-        };
-        let peak = |v: &[f64]| v.iter().fold(0.0f64, |a, b| a.max(b.abs()));
-        Ok(Self {
+        Self {
             case: case.to_string(),
             steady_from,
-            yaw_rate_ratio: mean(&r) / mean(&r_ref),
-            ay_mean_g: mean(&ay) / G,
-            ay_min_g: min(&ay) / G,
-            ay_max_g: max(&ay) / G,
-            final_speed: u.last().copied().unwrap_or(f64::NAN),
-            peak_steer_current: peak(&steer),
-            peak_brake_current_rl: peak(&brake_rl),
-        })
+            yaw_rate_ratio: v[0],
+            ay_mean_g: v[1],
+            ay_min_g: v[2],
+            ay_max_g: v[3],
+            final_speed: v[4],
+            peak_steer_current: v[5],
+            peak_brake_current_rl: v[6],
+            not_applicable,
+        }
+    }
+
+    fn values(&self) -> [Option<f64>; 7] {
+        [
+            self.yaw_rate_ratio,
+            self.ay_mean_g,
+            self.ay_min_g,
+            self.ay_max_g,
+            self.final_speed,
+            self.peak_steer_current,
+            self.peak_brake_current_rl,
+        ]
     }
 
     fn cells(&self) -> [String; 8] {
-        [
-            self.case.clone(),
-            format!("{:.3}", self.yaw_rate_ratio),
-            format!("{:.3}", self.ay_mean_g),
-            format!("{:.3}", self.ay_min_g),
-            format!("{:.3}", self.ay_max_g),
-            format!("{:.2}", self.final_speed),
-            format!("{:.2}", self.peak_steer_current),
-            format!("{:.2}", self.peak_brake_current_rl),
-        ]
+        let mut c: [String; 8] = Default::default();
+        c[0] = self.case.clone();
+        for (k, (v, (_, d))) in self.values().iter().zip(METRICS).enumerate() {
+            c[k + 1] = v.map_or_else(|| "n/a".to_string(), |x| format!("{x:.d$}"));
+        }
+        c
     }
 }
 
@@ -138,10 +136,16 @@ const HEADERS: [&str; 8] = [
 /// What the columns mean, for the text and markdown tables.
 fn legend(rows: &[Summary]) -> String {
     let from = rows.first().map_or(STEADY_FROM, |s| s.steady_from);
-    format!(
+    let mut s = format!(
         "Steady state: t >= {from} s. yaw rate / neutral = mean yaw rate / mean neutral-steer yaw rate; \
          ay in g (g = {G} m/s^2); peaks are of |current| over the whole run."
-    )
+    );
+    for r in rows {
+        for (name, why) in &r.not_applicable {
+            s.push_str(&format!("\n{}: {name} n/a: {why}", r.case));
+        }
+    }
+    s
 }
 
 /// A plain-text table with aligned columns, one row per run.
@@ -198,7 +202,7 @@ pub fn markdown(title: &str, rows: &[Summary]) -> String {
 mod tests {
     use super::*;
 
-    fn trace() -> Trace {
+    fn trace(yaw_ref: f64) -> Trace {
         let names = [
             "t",
             "u",
@@ -212,21 +216,26 @@ mod tests {
         for k in 0..=10 {
             let t = f64::from(k);
             let ay = if k % 2 == 0 { 1.0 } else { 3.0 };
-            tr.push_row(&[t, 12.0 - 0.1 * t, 0.4, 0.5, ay * G, -2.0 * t, 0.5]);
+            tr.push_row(&[t, 12.0 - 0.1 * t, 0.4, yaw_ref, ay * G, -2.0 * t, 0.5]);
         }
         tr
     }
 
+    fn close(a: Option<f64>, b: f64) -> bool {
+        a.is_some_and(|a| (a - b).abs() < 1e-12)
+    }
+
     #[test]
     fn numbers_over_the_window() {
-        let s = Summary::from_trace("x", &trace(), 5.0).unwrap();
-        assert!((s.yaw_rate_ratio - 0.8).abs() < 1e-12);
+        let s = Summary::from_trace("x", &trace(0.5), 5.0);
+        assert!(close(s.yaw_rate_ratio, 0.8));
         // Rows t = 5..10: ay 3,1,3,1,3,1 g.
-        assert!((s.ay_mean_g - 2.0).abs() < 1e-12);
-        assert_eq!((s.ay_min_g, s.ay_max_g), (1.0, 3.0));
-        assert!((s.final_speed - 11.0).abs() < 1e-12);
-        assert_eq!(s.peak_steer_current, 20.0);
-        assert_eq!(s.peak_brake_current_rl, 0.5);
+        assert!(close(s.ay_mean_g, 2.0));
+        assert!(close(s.ay_min_g, 1.0) && close(s.ay_max_g, 3.0));
+        assert!(close(s.final_speed, 11.0));
+        assert!(close(s.peak_steer_current, 20.0));
+        assert!(close(s.peak_brake_current_rl, 0.5));
+        assert!(s.not_applicable.is_empty());
         let text = text_table(std::slice::from_ref(&s));
         assert!(text.contains("0.800") && text.contains("20.00"), "{text}");
         let md = markdown("Demo", &[s]);
@@ -235,11 +244,23 @@ mod tests {
     }
 
     #[test]
-    fn bad_traces_are_errors() {
-        let e = Summary::from_trace("x", &trace(), 11.0).unwrap_err();
-        assert!(e.to_string().contains("t >= 11"), "{e}");
-        let tr = Trace::new(vec!["t".into()], 0);
-        let e = Summary::from_trace("x", &tr, 0.0).unwrap_err();
-        assert!(e.to_string().contains("`yaw_rate`"), "{e}");
+    fn what_does_not_apply_is_na_with_a_reason() {
+        // Straight run: no reference yaw rate.
+        let s = Summary::from_trace("x", &trace(0.0), 5.0);
+        assert_eq!(s.yaw_rate_ratio, None);
+        assert!(s.not_applicable["yaw_ratio"].contains("straight"), "{s:?}");
+        let text = text_table(std::slice::from_ref(&s));
+        assert!(
+            text.contains("n/a") && text.contains("yaw_ratio n/a"),
+            "{text}"
+        );
+        let json = serde_json::to_value(&s).unwrap();
+        assert!(json["yaw_rate_ratio"].is_null());
+        // Window past the end, and a trace without the columns.
+        let s = Summary::from_trace("x", &trace(0.5), 11.0);
+        assert!(s.not_applicable["ay_mean_g"].contains("t >= 11"), "{s:?}");
+        let s = Summary::from_trace("x", &Trace::new(vec!["t".into()], 0), 0.0);
+        assert!(s.not_applicable["final_speed"].contains("`u`"), "{s:?}");
+        assert_eq!(s.not_applicable.len(), 7);
     }
 }

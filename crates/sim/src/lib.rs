@@ -10,6 +10,7 @@
 //! |---|---|
 //! | [`plant`] | the [`plant::Plant`] trait a model implements |
 //! | [`integrator`] | RK4, Dormand-Prince 5(4), Rosenbrock ROS34PW2 behind [`integrator::Integrator`] |
+//! | [`metrics`] | trace metrics by name (`yaw_ratio`, `final_speed`, ...), never NaN: n/a with a reason |
 //! | [`sensor`] | per-signal sensor pipelines: lag, delay, sample-and-hold, bias, noise, quantisation |
 //! | [`road`] | smooth and random (ISO 8608) roads as road velocities under each wheel |
 //! | [`driver`] | hand-wheel angle profiles with analytic rates and breakpoints |
@@ -71,6 +72,7 @@ pub mod driver;
 pub mod error;
 pub mod geometry;
 pub mod integrator;
+pub mod metrics;
 pub mod plant;
 pub mod road;
 pub mod runner;

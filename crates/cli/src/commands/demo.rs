@@ -137,8 +137,7 @@ pub fn run(args: DemoArgs, out: &mut dyn Write) -> Result<(), CliError> {
         .iter()
         .zip(&traces)
         .map(|(case, trace)| Summary::from_trace(case.name, trace, STEADY_FROM))
-        .collect::<Result<Vec<_>, _>>()
-        .map_err(RunError::from)?;
+        .collect::<Vec<_>>();
     write_summaries(
         &mut folder,
         "bondsim demo: Margolis & Shim (2001), section 4",

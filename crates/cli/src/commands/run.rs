@@ -123,7 +123,7 @@ pub fn run(args: RunArgs, out: &mut dyn Write) -> Result<(), CliError> {
     } else {
         0.5 * end
     };
-    let summary = Summary::from_trace(&stem, &trace, from).map_err(RunError::from)?;
+    let summary = Summary::from_trace(&stem, &trace, from);
     let rows = std::slice::from_ref(&summary);
     write_summaries(&mut folder, &format!("bondsim run: {label}"), from, rows)?;
     let written = folder
