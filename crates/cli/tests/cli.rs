@@ -157,7 +157,7 @@ fn builtin_vehicle_without_a_file() {
     let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
     assert_eq!(v["energy_states"], 23);
     let states = v["states"].as_array().unwrap();
-    assert_eq!(states.len(), 28);
+    assert_eq!(states.len(), 31);
     assert!(
         states
             .iter()

@@ -2,7 +2,7 @@
 
 use std::sync::Arc;
 
-use bondsim_engine::{BondGraph, BuildError, SignalId, SinCos};
+use bondsim_engine::{BondGraph, BuildError, ClosureFn, SignalId, SinCos};
 
 use crate::corner::Corner;
 use crate::fragments::{
@@ -165,12 +165,26 @@ pub fn vehicle_graph(p: &VehicleParams, opts: FragmentOptions) -> Result<BondGra
     let x = g.aux_state("trajectory.x", "m", xdot)?;
     let y = g.aux_state("trajectory.y", "m", ydot)?;
 
+    // Body attitude (small angles: the integrals of the body-axis rates)
+    // and sideslip; the hand-wheel angle the driver has turned.
+    let roll_rate = body.signal("roll_rate")?;
+    let pitch_rate = body.signal("pitch_rate")?;
+    let roll = g.aux_state("attitude.roll", "rad", roll_rate)?;
+    let pitch = g.aux_state("attitude.pitch", "rad", pitch_rate)?;
+    let handwheel_angle = g.aux_state("steering.handwheel_angle", "rad", handwheel_rate)?;
+    let sideslip = g.function(
+        "attitude.sideslip",
+        "rad",
+        &[v, u],
+        Arc::new(ClosureFn::new("atan2", |a: &[f64]| a[0].atan2(a[1]))),
+    )?;
+
     let mut top: Vec<(String, &str, SignalId)> = vec![
         ("u".into(), "m/s", u),
         ("v".into(), "m/s", v),
         ("w".into(), "m/s", body.signal("w")?),
-        ("roll_rate".into(), "rad/s", body.signal("roll_rate")?),
-        ("pitch_rate".into(), "rad/s", body.signal("pitch_rate")?),
+        ("roll_rate".into(), "rad/s", roll_rate),
+        ("pitch_rate".into(), "rad/s", pitch_rate),
         ("yaw_rate".into(), "rad/s", r),
         ("ax".into(), "m/s^2", ax),
         ("ay".into(), "m/s^2", ay),
@@ -190,6 +204,10 @@ pub fn vehicle_graph(p: &VehicleParams, opts: FragmentOptions) -> Result<BondGra
         ("x".into(), "m", x),
         ("y".into(), "m", y),
         ("psi".into(), "rad", psi),
+        ("roll".into(), "rad", roll),
+        ("pitch".into(), "rad", pitch),
+        ("sideslip".into(), "rad", sideslip),
+        ("steering_wheel_angle".into(), "rad", handwheel_angle),
     ];
     top.extend(outputs);
     for (name, unit, s) in top {

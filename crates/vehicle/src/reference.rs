@@ -222,11 +222,12 @@ impl ReferenceModel {
         self.nominal_load
     }
 
-    /// The 28 state names, in the order `derivatives` uses: the 23 energy
+    /// The 31 state names, in the order `derivatives` uses: the 23 energy
     /// states of the document's table (body 6; corners fl, fr, rl, rr with
     /// spring, unsprung mass, tyre spring; steering motor; wheels fl..rr),
     /// then `steering.delta`, `steering.motor_angle`, `trajectory.psi`,
-    /// `trajectory.x`, `trajectory.y`.
+    /// `trajectory.x`, `trajectory.y`, `attitude.roll`, `attitude.pitch`,
+    /// `steering.handwheel_angle`.
     pub fn state_names() -> &'static [&'static str] {
         &STATE_NAMES
     }
@@ -368,6 +369,9 @@ impl ReferenceModel {
         dx[PSI] = yaw_rate;
         dx[POS_X] = vel_u * cos_psi - vel_v * sin_psi;
         dx[POS_Y] = vel_u * sin_psi + vel_v * cos_psi;
+        dx[ROLL] = roll_rate;
+        dx[PITCH] = pitch_rate;
+        dx[HANDWHEEL_ANGLE] = u[HANDWHEEL];
     }
 
     /// Total stored energy H(x), J: kinetic energy of the six body

@@ -29,6 +29,8 @@ fn random_state(rng: &mut ChaCha8Rng, names: &[&str], p: &VehicleParams) -> Vec<
                 "steering.delta" => rng.random_range(-0.4..0.4),
                 "steering.motor_angle" => rng.random_range(-20.0..20.0),
                 "trajectory.psi" => rng.random_range(-7.0..7.0),
+                "attitude.roll" | "attitude.pitch" => rng.random_range(-0.2..0.2),
+                "steering.handwheel_angle" => rng.random_range(-6.0..6.0),
                 "trajectory.x" | "trajectory.y" => rng.random_range(-500.0..500.0),
                 s if s.ends_with(".spring.q") => rng.random_range(0.0..0.5),
                 s if s.ends_with(".tyre_spring.q") => rng.random_range(-0.01..0.05),

@@ -254,6 +254,18 @@ fn steady_cornering_matches_the_linear_bicycle_model() {
         (r - r_bicycle).abs() < 0.03 * r_bicycle,
         "{r} vs {r_bicycle}"
     );
+    // The attitude outputs. Hand-wheel angle: the integral of the rate.
+    let out = |n: &str| y[car.output_index(n).unwrap()];
+    assert!((out("steering_wheel_angle") - 30f64.to_radians()).abs() < 1e-9);
+    assert!((out("sideslip") - out("v").atan2(out("u"))).abs() < 1e-15);
+    // Roll in a left turn: left side up (positive), by the quasi-static
+    // balance m ay h = 4 k_e (t/2)^2 phi, k_e = springs and tyres in series.
+    let k_e = p.suspension.stiffness * p.wheel.tyre_stiffness
+        / (p.suspension.stiffness + p.wheel.tyre_stiffness);
+    let half = 0.5 * p.body.track;
+    let phi = p.body.mass * out("ay") * p.body.cg_height / (4.0 * k_e * half * half);
+    eprintln!("roll {} vs quasi-static {phi}", out("roll"));
+    assert!(phi > 0.0 && (out("roll") - phi).abs() < 0.05 * phi);
 }
 
 #[test]

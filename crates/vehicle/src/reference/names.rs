@@ -6,10 +6,11 @@
 pub const N_ENERGY_STATES: usize = 23;
 
 /// Number of auxiliary states (integrated flows storing no energy in the
-/// paper's count): steer angle, motor angle, heading, x, y.
-pub const N_AUX_STATES: usize = 5;
+/// paper's count): steer angle, motor angle, heading, x, y, roll and pitch
+/// angle, hand-wheel angle.
+pub const N_AUX_STATES: usize = 8;
 
-/// Total number of states, 23 energy + 5 auxiliary.
+/// Total number of states, 23 energy + 8 auxiliary.
 pub const N_STATES: usize = N_ENERGY_STATES + N_AUX_STATES;
 
 /// Number of inputs.
@@ -17,7 +18,7 @@ pub const N_INPUTS: usize = 18;
 
 /// The state names of `docs/vehicle-model.md`, in the order of its tables:
 /// body 6, corners fl, fr, rl, rr (spring, unsprung mass, tyre spring),
-/// steering motor, wheels fl..rr, then the 5 auxiliary states.
+/// steering motor, wheels fl..rr, then the 8 auxiliary states.
 pub const STATE_NAMES: [&str; N_STATES] = [
     "body.mass_x.p",
     "body.mass_y.p",
@@ -47,6 +48,9 @@ pub const STATE_NAMES: [&str; N_STATES] = [
     "trajectory.psi",
     "trajectory.x",
     "trajectory.y",
+    "attitude.roll",
+    "attitude.pitch",
+    "steering.handwheel_angle",
 ];
 
 /// The input names of `docs/vehicle-model.md`, in the reference model's
@@ -95,6 +99,9 @@ pub(crate) const MOTOR_ANGLE: usize = 24;
 pub(crate) const PSI: usize = 25;
 pub(crate) const POS_X: usize = 26;
 pub(crate) const POS_Y: usize = 27;
+pub(crate) const ROLL: usize = 28;
+pub(crate) const PITCH: usize = 29;
+pub(crate) const HANDWHEEL_ANGLE: usize = 30;
 
 // Input indices.
 /// `road_velocity_<i>` is at `ROAD + i`.

@@ -124,10 +124,10 @@ fn energy_rate(model: &ReferenceModel, x: &[f64; NS], dx: &[f64; NS]) -> (f64, f
 
 #[test]
 fn names_follow_the_document() {
-    assert_eq!(ReferenceModel::N_STATES, 28);
-    assert_eq!(ReferenceModel::state_names().len(), 28);
+    assert_eq!(ReferenceModel::N_STATES, 31);
+    assert_eq!(ReferenceModel::state_names().len(), 31);
     assert_eq!(ReferenceModel::input_names().len(), 18);
-    assert_eq!(N_ENERGY_STATES + N_AUX_STATES, 28);
+    assert_eq!(N_ENERGY_STATES + N_AUX_STATES, 31);
     let mut all: Vec<&str> = STATE_NAMES
         .iter()
         .chain(INPUT_NAMES.iter())
@@ -135,7 +135,7 @@ fn names_follow_the_document() {
         .collect();
     all.sort_unstable();
     all.dedup();
-    assert_eq!(all.len(), 28 + 18, "names are unique");
+    assert_eq!(all.len(), 31 + 18, "names are unique");
     assert_eq!(STATE_NAMES[0], "body.mass_x.p");
     assert_eq!(STATE_NAMES[6], "corner_fl.spring.q");
     assert_eq!(STATE_NAMES[7], "corner_fl.unsprung_mass.p");
@@ -151,7 +151,10 @@ fn names_follow_the_document() {
             "steering.motor_angle",
             "trajectory.psi",
             "trajectory.x",
-            "trajectory.y"
+            "trajectory.y",
+            "attitude.roll",
+            "attitude.pitch",
+            "steering.handwheel_angle"
         ]
     );
     // Energy states are `.p` or `.q`; auxiliary ones are not.
