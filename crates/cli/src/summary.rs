@@ -3,19 +3,19 @@
 //! actuator currents; as a text table, a markdown table and JSON.
 //!
 //! The numbers are metrics of the simulation library
-//! (`bondsim_sim::metrics::drive`); a metric that does not apply to the run
+//! (`bondsim_drive::metrics`); a metric that does not apply to the run
 //! (the yaw ratio of a straight run, say) is shown as `n/a` and given as
 //! `null` in JSON, with the reason under `not_applicable`.
 
 use std::collections::BTreeMap;
 
+use bondsim_drive::metrics::catalogue;
 use bondsim_sim::metrics::MetricValue;
-use bondsim_sim::metrics::drive::catalogue;
 use bondsim_sim::trace::Trace;
 use serde::Serialize;
 use thiserror::Error;
 
-pub use bondsim_sim::metrics::drive::{DEFAULT_STEADY_FROM as STEADY_FROM, G};
+pub use bondsim_drive::metrics::{DEFAULT_STEADY_FROM as STEADY_FROM, G};
 
 /// Why a trace column could not be used.
 #[derive(Debug, Error)]

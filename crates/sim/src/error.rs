@@ -43,8 +43,18 @@ impl ParamError {
     }
 }
 
+impl From<bondsim_ode::SettingError> for ParamError {
+    fn from(e: bondsim_ode::SettingError) -> Self {
+        Self {
+            key: e.key.to_string(),
+            expected: e.expected,
+            found: e.found,
+        }
+    }
+}
+
 /// Checks that `value` is finite and strictly positive.
-pub(crate) fn positive(key: &str, value: f64) -> Result<f64, ParamError> {
+pub fn positive(key: &str, value: f64) -> Result<f64, ParamError> {
     if value.is_finite() && value > 0.0 {
         Ok(value)
     } else {
@@ -53,7 +63,7 @@ pub(crate) fn positive(key: &str, value: f64) -> Result<f64, ParamError> {
 }
 
 /// Checks that `value` is finite and non-negative.
-pub(crate) fn non_negative(key: &str, value: f64) -> Result<f64, ParamError> {
+pub fn non_negative(key: &str, value: f64) -> Result<f64, ParamError> {
     if value.is_finite() && value >= 0.0 {
         Ok(value)
     } else {
@@ -62,7 +72,7 @@ pub(crate) fn non_negative(key: &str, value: f64) -> Result<f64, ParamError> {
 }
 
 /// Checks that `value` is finite.
-pub(crate) fn finite(key: &str, value: f64) -> Result<f64, ParamError> {
+pub fn finite(key: &str, value: f64) -> Result<f64, ParamError> {
     if value.is_finite() {
         Ok(value)
     } else {
@@ -71,7 +81,7 @@ pub(crate) fn finite(key: &str, value: f64) -> Result<f64, ParamError> {
 }
 
 /// Checks that `value` is strictly positive; `+inf` is allowed (no limit).
-pub(crate) fn positive_or_inf(key: &str, value: f64) -> Result<f64, ParamError> {
+pub fn positive_or_inf(key: &str, value: f64) -> Result<f64, ParamError> {
     if value > 0.0 && !value.is_nan() {
         Ok(value)
     } else {
@@ -85,7 +95,7 @@ pub(crate) fn positive_or_inf(key: &str, value: f64) -> Result<f64, ParamError> 
 
 /// Returns `Some(n)` when `value / base` is within `1e-9` relative of the
 /// integer `n >= 1`.
-pub(crate) fn integer_ratio(value: f64, base: f64) -> Option<usize> {
+pub fn integer_ratio(value: f64, base: f64) -> Option<usize> {
     if !(value.is_finite() && base.is_finite() && value > 0.0 && base > 0.0) {
         return None;
     }
@@ -112,6 +122,26 @@ pub enum SetupError {
         kind: &'static str,
         /// The names that are available, comma separated.
         available: String,
+    },
+    /// Two feeds drive the same plant input.
+    #[error("plant input `{name}` is driven by both `{first}` and `{second}`")]
+    InputConflict {
+        /// The plant input.
+        name: String,
+        /// The feed that claimed it first.
+        first: String,
+        /// The feed that tried to claim it again.
+        second: String,
+    },
+    /// Two parts offer a measurement of the same name.
+    #[error("signal `{name}` is offered by both {first} and {second}")]
+    DuplicateSignal {
+        /// The signal name.
+        name: String,
+        /// Who offered it first (`the plant outputs`, `feed `driver``, ...).
+        first: String,
+        /// Who offered it again.
+        second: String,
     },
     /// Two controllers write the same command.
     #[error("command `{name}` is written by both `{first}` and `{second}`")]
@@ -144,8 +174,8 @@ pub enum SetupError {
     Param(#[from] ParamError),
 }
 
-/// Formats a list of names for an error message.
-pub(crate) fn list(names: &[String]) -> String {
+/// Formats a list of names for an error message (`none` when empty).
+pub fn list(names: &[String]) -> String {
     if names.is_empty() {
         "none".to_string()
     } else {

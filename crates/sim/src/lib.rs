@@ -1,83 +1,78 @@
-//! Controller-in-the-loop simulation for bondsim.
+//! The generic closed loop of bondsim.
 //!
-//! This crate runs a plant (the vehicle, or anything implementing
-//! [`plant::Plant`]) in closed loop with sensors, controllers, a driver and
-//! a road, as in the demonstration of Margolis & Shim (2001), section 4. It
-//! does not depend on the vehicle crate: every signal is matched by name at
-//! set-up.
+//! This crate runs any plant (anything implementing [`plant::Plant`]) in
+//! closed loop with input feeds, sensors and controllers at their own
+//! periods, and records named signals. It knows no signal name in advance
+//! and nothing about cars: the vehicle loop (driver, road, the paper's
+//! controllers, scenario files) is built on top of it in `bondsim-drive`.
+//! The integrators come from `bondsim-ode`, re-exported as [`ode`].
 //!
 //! | module | concept |
 //! |---|---|
 //! | [`plant`] | the [`plant::Plant`] trait a model implements |
-//! | [`integrator`] | RK4, Dormand-Prince 5(4), Rosenbrock ROS34PW2 behind [`integrator::Integrator`] |
-//! | [`metrics`] | trace metrics by name (`yaw_ratio`, `final_speed`, ...), never NaN: n/a with a reason |
+//! | [`feed`] | [`feed::Feed`]: plant inputs driven as functions of time, exact between ticks |
+//! | [`metrics`] | trace metrics by name (generic kinds; the vehicle's catalogue is in `bondsim-drive`), never NaN: n/a with a reason |
 //! | [`sensor`] | per-signal sensor pipelines: lag, delay, sample-and-hold, bias, noise, quantisation |
-//! | [`road`] | smooth and random (ISO 8608) roads as road velocities under each wheel |
-//! | [`driver`] | hand-wheel angle profiles with analytic rates and breakpoints |
-//! | [`controller`] | the [`controller::Controller`] trait, named signal slots, skyhook, yaw PI by steering and by braking |
-//! | [`scenario`] | TOML scenario files |
+//! | [`controller`] | the [`controller::Controller`] trait, named signal slots, a PI law |
 //! | [`runner`] | the closed loop, [`runner::Simulation`] |
 //! | [`trace`] | results as named columns, CSV |
-//! | [`geometry`] | the few vehicle dimensions the loop needs |
-//! | [`test_plant`] | a small stand-in car for tests, benchmarks and examples |
 //! | [`error`] | shared error types |
-//! | [`vehicle_plant`] | the bondsim vehicle as a plant; a run from a scenario file |
 //!
 //! # Example
 //!
-//! ```
-//! use bondsim_sim::geometry::VehicleGeometry;
-//! use bondsim_sim::runner::Simulation;
-//! use bondsim_sim::scenario::Scenario;
-//! use bondsim_sim::test_plant::TestCar;
+//! A first-order lag `x' = u - x` driven by a feed that holds `u = 1`:
 //!
-//! let scenario = Scenario::parse_str(r#"
-//!     [sim]
-//!     duration = 2.0
-//!     [initial]
-//!     speed = 12.5
-//!     [driver.steer]
-//!     kind = "ramp"
-//!     amplitude_deg = 45.0
-//!     start = 0.5
-//!     duration = 1.0
-//!     [road]
-//!     kind = "random"
-//!     seed = 1
-//!     [control]
-//!     suspension = "skyhook"
-//!     yaw = "steer"
-//! "#, "example.toml").unwrap();
-//! let parts = scenario.build(&VehicleGeometry::default()).unwrap();
-//! let car = TestCar::default();
-//! let x0 = car.initial_state(parts.initial_speed);
-//! let mut sim = Simulation::from_parts(car, x0, parts).unwrap();
+//! ```
+//! use bondsim_sim::controller::Controller;
+//! use bondsim_sim::error::SetupError;
+//! use bondsim_sim::feed::{Feed, PlantSignals};
+//! use bondsim_sim::plant::{Plant, SignalKind, index_of};
+//! use bondsim_sim::runner::{SensorSuite, SimConfig, Simulation};
+//!
+//! struct Lag { names: [Vec<String>; 3] }
+//! impl Plant for Lag {
+//!     fn state_names(&self) -> &[String] { &self.names[0] }
+//!     fn input_names(&self) -> &[String] { &self.names[1] }
+//!     fn output_names(&self) -> &[String] { &self.names[2] }
+//!     fn derivatives(&mut self, _t: f64, x: &[f64], u: &[f64], dx: &mut [f64]) { dx[0] = u[0] - x[0]; }
+//!     fn outputs(&mut self, _t: f64, x: &[f64], _u: &[f64], y: &mut [f64]) { y[0] = x[0]; }
+//! }
+//! struct One(usize);
+//! impl Feed for One {
+//!     fn name(&self) -> &str { "one" }
+//!     fn bind(&mut self, p: PlantSignals<'_>) -> Result<Vec<usize>, SetupError> {
+//!         self.0 = index_of(p.inputs, "u", SignalKind::Input, "one")?;
+//!         Ok(vec![self.0])
+//!     }
+//!     fn write_inputs(&self, _t: f64, _piece: f64, u: &mut [f64]) { u[self.0] = 1.0; }
+//! }
+//! let plant = Lag { names: [vec!["x".into()], vec!["u".into()], vec!["y".into()]] };
+//! let config = SimConfig { duration: 2.0, ..Default::default() };
+//! let feeds: Vec<Box<dyn Feed>> = vec![Box::new(One(0))];
+//! let controllers: Vec<Box<dyn Controller>> = Vec::new();
+//! let mut sim = Simulation::new(plant, vec![0.0], config, controllers, SensorSuite::new(), feeds)
+//!     .unwrap();
 //! let trace = sim.run(|_progress| {}).unwrap();
-//! assert_eq!(trace.columns()[0], "t");
-//! let mut csv = Vec::new();
-//! trace.write_csv(&mut csv).unwrap();
+//! let y = trace.column("y").unwrap();
+//! assert!((y[200] - (1.0 - (-2.0f64).exp())).abs() < 1e-12);
 //! ```
 //!
 //! # Determinism
 //!
-//! Every random input is seeded: the road by `\[road\] seed`, sensor noise by
-//! `\[sim\] seed` and the sensor's signal name. A run uses no clock, no
-//! thread-dependent state and no hash-map iteration, so the same scenario
+//! Every random input is seeded: sensor noise by [`runner::SimConfig::seed`]
+//! and the sensor's signal name; feeds seed their own. A run uses no clock,
+//! no thread-dependent state and no hash-map iteration, so the same set-up
 //! gives a bit-identical trace on every run.
 
 #![warn(missing_docs)]
 
+pub use bondsim_ode as ode;
+
 pub mod controller;
-pub mod driver;
 pub mod error;
-pub mod geometry;
-pub mod integrator;
+pub mod feed;
 pub mod metrics;
 pub mod plant;
-pub mod road;
 pub mod runner;
-pub mod scenario;
 pub mod sensor;
-pub mod test_plant;
 pub mod trace;
-pub mod vehicle_plant;

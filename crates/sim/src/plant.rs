@@ -10,19 +10,9 @@ use crate::error::{SetupError, list};
 /// and must not allocate. They take `&mut self` so a plant may keep scratch
 /// buffers.
 ///
-/// Signal names used by the runner and the built-in controllers (a plant
-/// offers those it supports):
-///
-/// * inputs: `road_velocity_<i>` \[m/s, up\], `handwheel_rate` [rad/s, left
-///   positive], `steer_motor_current` \[A\], `brake_current_<i>` \[A\],
-///   `suspension_force_<i>` \[N, pushes body up\], `drive_torque_<i>` \[N m\];
-/// * outputs: `u`, `v`, `w` \[m/s\], `roll_rate`, `pitch_rate`, `yaw_rate`
-///   \[rad/s\], `ax`, `ay` \[m/s^2\], `delta` \[rad\], `wheel_speed_<i>` \[rad/s\],
-///   `slip_<i>` \[-\], `slip_angle_<i>` \[rad\], `normal_force_<i>` \[N\],
-///   `body_corner_velocity_<i>` \[m/s\], `suspension_velocity_<i>` \[m/s\],
-///   `suspension_deflection_<i>` \[m\], `x`, `y` \[m\], `psi` \[rad\];
-///
-/// with `<i>` one of `fl`, `fr`, `rl`, `rr`.
+/// The loop knows no signal name in advance: feeds, sensors, controllers
+/// and trace columns name the signals they use, and the loop resolves the
+/// names against these lists once, at set-up.
 pub trait Plant {
     /// Names of the states, in the order of `x`.
     fn state_names(&self) -> &[String];
@@ -62,9 +52,9 @@ impl SignalKind {
 ///
 /// ```
 /// use bondsim_sim::plant::{SignalKind, index_of};
-/// let names = vec!["u".to_string(), "yaw_rate".to_string()];
-/// assert_eq!(index_of(&names, "yaw_rate", SignalKind::Output, "doc").unwrap(), 1);
-/// assert!(index_of(&names, "ay", SignalKind::Output, "doc").is_err());
+/// let names = vec!["position".to_string(), "speed".to_string()];
+/// assert_eq!(index_of(&names, "speed", SignalKind::Output, "doc").unwrap(), 1);
+/// assert!(index_of(&names, "force", SignalKind::Output, "doc").is_err());
 /// ```
 pub fn index_of(
     names: &[String],
@@ -82,6 +72,3 @@ pub fn index_of(
             available: list(names),
         })
 }
-
-/// The four corners in the order used throughout the crate.
-pub const CORNERS: [&str; 4] = ["fl", "fr", "rl", "rr"];

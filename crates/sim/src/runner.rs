@@ -2,69 +2,36 @@
 //!
 //! Time advances in ticks of `tick` seconds. At each tick the runner
 //!
-//! 1. evaluates the plant outputs `y(t_k)`;
-//! 2. passes each through its sensor into the [`Measurements`], together
-//!    with the driver signals (`handwheel_angle`, `handwheel_rate`,
-//!    `driver_delta`) and `t`;
+//! 1. evaluates the plant outputs `y(t_k)` (inputs as they stand at `t_k`)
+//!    and shows them to every [`Feed`] ([`Feed::observe`]);
+//! 2. passes each output through its sensor into the [`Measurements`],
+//!    together with `t` and the signals the feeds offer;
 //! 3. updates every controller whose period divides the tick count; its
 //!    [`Commands`] are held until its next update (zero-order hold);
 //! 4. records a trace row if the output interval divides the tick count;
 //! 5. integrates the plant to the next tick. The integration stops at every
-//!    driver breakpoint inside the tick, so neither a command change nor a
-//!    jump of the hand-wheel rate is ever stepped across.
+//!    feed breakpoint inside the tick, so neither a command change nor a
+//!    jump of a fed input is ever stepped across. Then every feed advances
+//!    ([`Feed::advance`]).
 //!
-//! During the integration the plant inputs are assembled from the held
-//! commands, the driver's hand-wheel rate (evaluated at each stage time)
-//! and the road: the car's distance along the road advances at the forward
-//! speed `u` sampled at the tick, front wheels at `s + a`, rear wheels at
-//! `s - b`, left wheels on the left track.
+//! During the integration the plant inputs are the held commands and the
+//! feeds' inputs, evaluated by the feeds at each stage time. Plant inputs
+//! that no feed drives and no controller claims stay zero.
 
 use std::collections::BTreeMap;
 
 use thiserror::Error;
 
-use crate::controller::{Commands, Controller, Measurements, NeutralSteer};
-use crate::driver::SteerProfile;
-use crate::error::{ParamError, SetupError, integer_ratio, list, positive};
-use crate::geometry::VehicleGeometry;
-use crate::integrator::{
+use bondsim_ode::{
     AnyIntegrator, Integrator, IntegratorError, IntegratorSettings, IntegratorStats, OdeSystem,
 };
-use crate::plant::{Plant, SignalKind, index_of};
-use crate::road::{Road, Track};
+
+use crate::controller::{Commands, Controller, Measurements};
+use crate::error::{ParamError, SetupError, integer_ratio, list, positive};
+use crate::feed::{Feed, PlantSignals};
+use crate::plant::Plant;
 use crate::sensor::{Sensor, SensorConfig, stream_of};
 use crate::trace::Trace;
-
-/// The columns every trace has, in this order (unless replaced with
-/// [`OutputSpec::columns`]).
-pub const STANDARD_COLUMNS: &[&str] = &[
-    "t",
-    "u",
-    "v",
-    "yaw_rate",
-    "yaw_rate_ref",
-    "ay",
-    "ax",
-    "delta",
-    "driver_delta",
-    "handwheel_angle",
-    "steer_motor_current",
-    "brake_current_fl",
-    "brake_current_fr",
-    "brake_current_rl",
-    "brake_current_rr",
-    "slip_fl",
-    "slip_fr",
-    "slip_rl",
-    "slip_rr",
-    "normal_force_fl",
-    "normal_force_fr",
-    "normal_force_rl",
-    "normal_force_rr",
-    "x",
-    "y",
-    "psi",
-];
 
 /// What the trace records.
 #[derive(Debug, Clone, PartialEq)]
@@ -72,31 +39,20 @@ pub struct OutputSpec {
     /// Interval between rows \[s\]; a whole multiple of the tick. Default
     /// 0.01 s. The last row is always at the end time.
     pub interval: f64,
-    /// Column names. Each is looked up, in this order, among: `t`,
-    /// `yaw_rate_ref` (neutral-steer yaw rate from the true `u` and the
-    /// driver's command), `driver_delta`, `handwheel_angle`, the plant
-    /// outputs (true values), the plant inputs (as applied), and
-    /// `measured_<signal>` (a measurement as the controllers saw it).
+    /// Column names. Each is looked up, in this order, among: `t`, the
+    /// plant outputs (true values), the plant inputs (as applied), the
+    /// signals the feeds offer, and `measured_<signal>` (a measurement as
+    /// the controllers saw it). Empty (the default): `t`, then every plant
+    /// output.
     pub columns: Vec<String>,
-}
-
-impl OutputSpec {
-    /// [`STANDARD_COLUMNS`] at `interval`, followed by `extra` columns that
-    /// are not already present.
-    pub fn standard(interval: f64, extra: &[String]) -> Self {
-        let mut columns: Vec<String> = STANDARD_COLUMNS.iter().map(|s| s.to_string()).collect();
-        for e in extra {
-            if !columns.contains(e) {
-                columns.push(e.clone());
-            }
-        }
-        Self { interval, columns }
-    }
 }
 
 impl Default for OutputSpec {
     fn default() -> Self {
-        Self::standard(0.01, &[])
+        Self {
+            interval: 0.01,
+            columns: Vec::new(),
+        }
     }
 }
 
@@ -114,8 +70,6 @@ pub struct SimConfig {
     pub integrator: IntegratorSettings,
     /// The trace.
     pub output: OutputSpec,
-    /// Wheel positions, steering gear, wheelbase.
-    pub geometry: VehicleGeometry,
     /// Seed of the sensor noise.
     pub seed: u64,
 }
@@ -127,7 +81,6 @@ impl Default for SimConfig {
             tick: 1e-3,
             integrator: IntegratorSettings::default(),
             output: OutputSpec::default(),
-            geometry: VehicleGeometry::default(),
             seed: 0,
         }
     }
@@ -189,53 +142,42 @@ pub enum SimError {
 }
 
 #[derive(Debug, Clone, Copy)]
-enum InputSource {
-    Command(usize),
-    HandwheelRate,
-    Road(Track, f64),
-}
-
-#[derive(Debug, Clone, Copy)]
 enum Column {
     Time,
-    YawRateRef,
-    DriverDelta,
-    HandwheelAngle,
     Output(usize),
     Input(usize),
+    /// A feed signal: its slot among the measurements (true value).
+    Signal(usize),
     Measured(usize),
-}
-
-/// Indices of the runner-supplied measurements.
-#[derive(Debug, Clone, Copy)]
-struct Extras {
-    t: usize,
-    angle: usize,
-    rate: usize,
-    delta: usize,
 }
 
 /// A closed-loop simulation of plant `P`.
 ///
 /// ```
-/// use bondsim_sim::controller::{Controller, Skyhook, SkyhookParams};
-/// use bondsim_sim::driver::SteerProfile;
-/// use bondsim_sim::road::{RandomRoadParams, Road};
+/// use bondsim_sim::controller::Controller;
+/// use bondsim_sim::feed::Feed;
+/// use bondsim_sim::plant::Plant;
 /// use bondsim_sim::runner::{SensorSuite, SimConfig, Simulation};
-/// use bondsim_sim::test_plant::TestCar;
 ///
-/// let car = TestCar::default();
-/// let x0 = car.initial_state(12.5);
+/// /// x' = u - x, y = x.
+/// struct Lag { names: [Vec<String>; 3] }
+/// impl Plant for Lag {
+///     fn state_names(&self) -> &[String] { &self.names[0] }
+///     fn input_names(&self) -> &[String] { &self.names[1] }
+///     fn output_names(&self) -> &[String] { &self.names[2] }
+///     fn derivatives(&mut self, _t: f64, x: &[f64], u: &[f64], dx: &mut [f64]) { dx[0] = u[0] - x[0]; }
+///     fn outputs(&mut self, _t: f64, x: &[f64], _u: &[f64], y: &mut [f64]) { y[0] = x[0]; }
+/// }
+/// let plant = Lag { names: [vec!["x".into()], vec!["u".into()], vec!["y".into()]] };
 /// let config = SimConfig { duration: 1.0, ..Default::default() };
-/// let controllers: Vec<Box<dyn Controller>> =
-///     vec![Box::new(Skyhook::new(SkyhookParams::default()).unwrap())];
-/// let road = Road::random(&RandomRoadParams::default(), -3.0, 30.0).unwrap();
-/// let driver = SteerProfile::ramp(45f64.to_radians(), 0.1, 0.5).unwrap();
-/// let mut sim = Simulation::new(car, x0, config, controllers, SensorSuite::new(), road, driver)
+/// let controllers: Vec<Box<dyn Controller>> = Vec::new();
+/// let feeds: Vec<Box<dyn Feed>> = Vec::new();
+/// // No feed drives `u` and no controller claims it: it stays 0.
+/// let mut sim = Simulation::new(plant, vec![1.0], config, controllers, SensorSuite::new(), feeds)
 ///     .unwrap();
 /// let trace = sim.run(|_| {}).unwrap();
-/// assert_eq!(trace.len(), 101);
-/// assert!(trace.column("yaw_rate").unwrap()[100] > 0.05);
+/// assert_eq!(trace.columns(), ["t", "y"]);
+/// assert!((trace.column("y").unwrap()[100] - (-1.0f64).exp()).abs() < 1e-12);
 /// ```
 pub struct Simulation<P: Plant> {
     plant: P,
@@ -244,22 +186,25 @@ pub struct Simulation<P: Plant> {
     x: Vec<f64>,
     u: Vec<f64>,
     y: Vec<f64>,
-    inputs: Vec<InputSource>,
+    /// Per plant input: `Some(i)` = command slot `i`; `None` = a feed's.
+    commands_of: Vec<Option<usize>>,
+    feeds: Vec<Box<dyn Feed>>,
+    /// Per feed: where its signals start among the measurements, and how many.
+    feed_signals: Vec<(usize, usize)>,
+    /// Every feed's breakpoints, merged and ascending.
+    breakpoints: Vec<f64>,
     controllers: Vec<Box<dyn Controller>>,
     /// Ticks between updates; 0 = only at t = 0.
     every: Vec<u64>,
     sensors: Vec<(usize, Sensor)>,
     meas: Measurements,
     cmd: Commands,
-    extras: Extras,
-    road: Road,
-    driver: SteerProfile,
+    /// Index of `t` among the measurements.
+    meas_t: usize,
     integrator: AnyIntegrator,
-    reference: NeutralSteer,
     columns: Vec<Column>,
     column_names: Vec<String>,
     row: Vec<f64>,
-    speed_out: usize,
     n_ticks: u64,
     out_every: u64,
 }
@@ -269,6 +214,14 @@ impl<P: Plant> std::fmt::Debug for Simulation<P> {
         f.debug_struct("Simulation")
             .field("config", &self.config)
             .field("states", &self.x0.len())
+            .field(
+                "feeds",
+                &self
+                    .feeds
+                    .iter()
+                    .map(|c| c.name().to_string())
+                    .collect::<Vec<_>>(),
+            )
             .field(
                 "controllers",
                 &self
@@ -281,28 +234,20 @@ impl<P: Plant> std::fmt::Debug for Simulation<P> {
     }
 }
 
-const ROAD_INPUTS: [&str; 4] = [
-    "road_velocity_fl",
-    "road_velocity_fr",
-    "road_velocity_rl",
-    "road_velocity_rr",
-];
-
 impl<P: Plant> Simulation<P> {
     /// Wires the parts together by signal name and checks every setting.
     ///
-    /// The plant must offer the inputs `handwheel_rate` and
-    /// `road_velocity_<i>` and the output `u`; every other plant input is a
-    /// command slot that controllers may claim. `x0` is the initial state,
-    /// in the order of [`Plant::state_names`].
+    /// Each feed claims the plant inputs it drives (two feeds may not drive
+    /// the same input); every other plant input is a command slot that
+    /// controllers may claim (zero unless one does). `x0` is the initial
+    /// state, in the order of [`Plant::state_names`].
     pub fn new(
         plant: P,
         x0: Vec<f64>,
         config: SimConfig,
         controllers: Vec<Box<dyn Controller>>,
         sensors: SensorSuite,
-        road: Road,
-        driver: SteerProfile,
+        feeds: Vec<Box<dyn Feed>>,
     ) -> Result<Self, SimError> {
         let n_x = plant.state_names().len();
         if x0.len() != n_x {
@@ -320,8 +265,7 @@ impl<P: Plant> Simulation<P> {
         }
         positive("duration", config.duration)?;
         positive("tick", config.tick)?;
-        config.geometry.validate()?;
-        config.integrator.validate()?;
+        config.integrator.validate().map_err(ParamError::from)?;
         let n_ticks = ((config.duration / config.tick) - 1e-9).ceil().max(1.0) as u64;
         let out_every = integer_ratio(config.output.interval, config.tick).ok_or_else(|| {
             ParamError::new(
@@ -331,55 +275,72 @@ impl<P: Plant> Simulation<P> {
             )
         })? as u64;
 
-        // Inputs.
+        // Inputs: the feeds claim theirs, the rest are command slots.
         let in_names = plant.input_names().to_vec();
-        let hw = index_of(&in_names, "handwheel_rate", SignalKind::Input, "runner")?;
-        let mut road_idx = [0usize; 4];
-        for (slot, name) in road_idx.iter_mut().zip(ROAD_INPUTS) {
-            *slot = index_of(&in_names, name, SignalKind::Input, "runner")?;
+        let out_names = plant.output_names().to_vec();
+        let mut feeds = feeds;
+        let mut owner: Vec<Option<usize>> = vec![None; in_names.len()];
+        for (f, feed) in feeds.iter_mut().enumerate() {
+            let claimed = feed.bind(PlantSignals {
+                inputs: &in_names,
+                outputs: &out_names,
+            })?;
+            for j in claimed {
+                if let Some(first) = owner[j] {
+                    return Err(SetupError::InputConflict {
+                        name: in_names[j].clone(),
+                        first: feed_label(first, &*feeds[first]),
+                        second: feed_label(f, &*feeds[f]),
+                    }
+                    .into());
+                }
+                owner[j] = Some(f);
+            }
         }
-        let g = &config.geometry;
         let mut cmd_names = Vec::new();
-        let mut inputs = Vec::with_capacity(in_names.len());
+        let mut commands_of = Vec::with_capacity(in_names.len());
         for (j, name) in in_names.iter().enumerate() {
-            if j == hw {
-                inputs.push(InputSource::HandwheelRate);
-            } else if let Some(c) = road_idx.iter().position(|&r| r == j) {
-                let track = if c % 2 == 0 {
-                    Track::Left
-                } else {
-                    Track::Right
-                };
-                let offset = if c < 2 { g.front_axle } else { -g.rear_axle };
-                inputs.push(InputSource::Road(track, offset));
+            if owner[j].is_some() {
+                commands_of.push(None);
             } else {
-                inputs.push(InputSource::Command(cmd_names.len()));
+                commands_of.push(Some(cmd_names.len()));
                 cmd_names.push(name.clone());
             }
         }
+        let mut breakpoints: Vec<f64> = feeds
+            .iter()
+            .flat_map(|f| f.breakpoints().iter().copied())
+            .collect();
+        breakpoints.sort_by(f64::total_cmp);
+        breakpoints.dedup();
 
-        // Measurements: plant outputs, then the runner's own signals.
-        let out_names = plant.output_names().to_vec();
-        let speed_out = index_of(&out_names, "u", SignalKind::Output, "runner")?;
+        // Measurements: plant outputs, `t`, then the feeds' signals.
         let mut meas_names = out_names.clone();
-        let base = meas_names.len();
-        for extra in ["t", "handwheel_angle", "handwheel_rate", "driver_delta"] {
-            if meas_names.iter().any(|n| n == extra) {
-                return Err(ParamError::new(
-                    "plant outputs",
-                    "no output named like a runner signal (t, handwheel_angle, handwheel_rate, driver_delta)",
-                    extra,
-                )
-                .into());
+        let mut offered_by: Vec<String> = vec!["the plant outputs".to_string(); out_names.len()];
+        let mut offer = |name: String, by: String| -> Result<(), SetupError> {
+            if let Some(i) = meas_names.iter().position(|n| *n == name) {
+                return Err(SetupError::DuplicateSignal {
+                    name,
+                    first: offered_by[i].clone(),
+                    second: by,
+                });
             }
-            meas_names.push(extra.to_string());
-        }
-        let extras = Extras {
-            t: base,
-            angle: base + 1,
-            rate: base + 2,
-            delta: base + 3,
+            meas_names.push(name);
+            offered_by.push(by);
+            Ok(())
         };
+        let meas_t = out_names.len();
+        offer("t".to_string(), "the runner (time)".to_string())?;
+        let mut feed_signals = Vec::with_capacity(feeds.len());
+        let mut signal_names: Vec<String> = Vec::new();
+        for (f, feed) in feeds.iter().enumerate() {
+            let names = feed.signals();
+            feed_signals.push((meas_t + 1 + signal_names.len(), names.len()));
+            for n in names {
+                offer(n.clone(), feed_label(f, &**feed))?;
+                signal_names.push(n);
+            }
+        }
         let meas = Measurements::new(meas_names);
         let mut cmd = Commands::new(cmd_names);
 
@@ -427,71 +388,68 @@ impl<P: Plant> Simulation<P> {
         }
 
         // Trace columns.
-        let mut columns = Vec::with_capacity(config.output.columns.len());
-        for name in &config.output.columns {
-            let col = match name.as_str() {
-                "t" => Column::Time,
-                "yaw_rate_ref" => Column::YawRateRef,
-                "driver_delta" => Column::DriverDelta,
-                "handwheel_angle" => Column::HandwheelAngle,
-                _ => {
-                    if let Some(j) = out_names.iter().position(|n| n == name) {
-                        Column::Output(j)
-                    } else if let Some(j) = in_names.iter().position(|n| n == name) {
-                        Column::Input(j)
-                    } else if let Some(j) = name
-                        .strip_prefix("measured_")
-                        .and_then(|m| meas.names().iter().position(|n| n == m))
-                    {
-                        Column::Measured(j)
-                    } else {
-                        let mut avail = vec![
-                            "t".to_string(),
-                            "yaw_rate_ref".into(),
-                            "driver_delta".into(),
-                            "handwheel_angle".into(),
-                        ];
-                        avail.extend(out_names.iter().cloned());
-                        avail.extend(in_names.iter().cloned());
-                        avail.push("measured_<signal>".into());
-                        return Err(SetupError::MissingSignal {
-                            part: "trace".into(),
-                            name: name.clone(),
-                            kind: "traceable signals",
-                            available: list(&avail),
-                        }
-                        .into());
-                    }
+        let column_names: Vec<String> = if config.output.columns.is_empty() {
+            std::iter::once("t".to_string())
+                .chain(out_names.iter().cloned())
+                .collect()
+        } else {
+            config.output.columns.clone()
+        };
+        let mut columns = Vec::with_capacity(column_names.len());
+        for name in &column_names {
+            let col = if name == "t" {
+                Column::Time
+            } else if let Some(j) = out_names.iter().position(|n| n == name) {
+                Column::Output(j)
+            } else if let Some(j) = in_names.iter().position(|n| n == name) {
+                Column::Input(j)
+            } else if let Some(j) = meas.names()[meas_t + 1..].iter().position(|n| n == name) {
+                Column::Signal(meas_t + 1 + j)
+            } else if let Some(j) = name
+                .strip_prefix("measured_")
+                .and_then(|m| meas.names().iter().position(|n| n == m))
+            {
+                Column::Measured(j)
+            } else {
+                let mut avail = vec!["t".to_string()];
+                avail.extend(out_names.iter().cloned());
+                avail.extend(in_names.iter().cloned());
+                avail.extend(signal_names.iter().cloned());
+                avail.push("measured_<signal>".into());
+                return Err(SetupError::MissingSignal {
+                    part: "trace".into(),
+                    name: name.clone(),
+                    kind: "traceable signals",
+                    available: list(&avail),
                 }
+                .into());
             };
             columns.push(col);
         }
 
         let integrator = AnyIntegrator::new(&config.integrator, n_x)
             .map_err(|source| SimError::Integrator { t: 0.0, source })?;
-        let reference = NeutralSteer::new(config.geometry.wheelbase())?;
         Ok(Self {
             x: x0.clone(),
             u: vec![0.0; in_names.len()],
             y: vec![0.0; out_names.len()],
             row: vec![0.0; columns.len()],
-            column_names: config.output.columns.clone(),
+            column_names,
             plant,
             config,
             x0,
-            inputs,
+            commands_of,
+            feeds,
+            feed_signals,
+            breakpoints,
             controllers,
             every,
             sensors: sens,
             meas,
             cmd,
-            extras,
-            road,
-            driver,
+            meas_t,
             integrator,
-            reference,
             columns,
-            speed_out,
             n_ticks,
             out_every,
         })
@@ -507,9 +465,9 @@ impl<P: Plant> Simulation<P> {
         &self.config
     }
 
-    /// The road.
-    pub fn road(&self) -> &Road {
-        &self.road
+    /// The feeds, in the order given to [`Simulation::new`].
+    pub fn feeds(&self) -> &[Box<dyn Feed>] {
+        &self.feeds
     }
 
     /// The state at the end of the last run (the initial state before).
@@ -531,13 +489,16 @@ impl<P: Plant> Simulation<P> {
     }
 
     /// Runs from `t = 0` to the end and returns the trace. Every run starts
-    /// afresh from the initial state (controllers, sensors and integrator
-    /// are reset), so repeated runs give bit-identical traces. `progress`
-    /// is called after each trace row.
+    /// afresh from the initial state (feeds, controllers, sensors and
+    /// integrator are reset), so repeated runs give bit-identical traces.
+    /// `progress` is called after each trace row.
     pub fn run<F: FnMut(Progress)>(&mut self, mut progress: F) -> Result<Trace, SimError> {
         self.x.copy_from_slice(&self.x0);
         self.cmd.zero();
         self.integrator.reset();
+        for f in self.feeds.iter_mut() {
+            f.reset();
+        }
         for c in self.controllers.iter_mut() {
             c.reset();
         }
@@ -546,29 +507,25 @@ impl<P: Plant> Simulation<P> {
         }
         let rows = (self.n_ticks / self.out_every + 2) as usize;
         let mut trace = Trace::new(self.column_names.clone(), rows);
-        let ratio = self.config.geometry.steering_ratio;
-        let mut s = 0.0; // distance of the cg along the road [m]
-        // Forward speed at which the road is traversed; the outputs at t = 0
-        // are evaluated before it is known, with the road at rest.
-        let mut speed = 0.0;
         for k in 0..=self.n_ticks {
             let t = self.tick_time(k);
             // 1. Outputs, with the inputs as they stand at t.
-            self.assemble_inputs(t, t, s, speed);
+            self.assemble_inputs(t);
             self.plant.outputs(t, &self.x, &self.u, &mut self.y);
-            speed = self.y[self.speed_out];
+            for f in self.feeds.iter_mut() {
+                f.observe(t, &self.y);
+            }
             // 2. Measurements.
-            let (angle, rate) = self.driver.eval(t, t);
             {
                 let m = self.meas.values_mut();
                 m[..self.y.len()].copy_from_slice(&self.y);
                 for (j, sensor) in self.sensors.iter_mut() {
                     m[*j] = sensor.sample(self.y[*j]);
                 }
-                m[self.extras.t] = t;
-                m[self.extras.angle] = angle;
-                m[self.extras.rate] = rate;
-                m[self.extras.delta] = ratio * angle;
+                m[self.meas_t] = t;
+                for (f, &(start, len)) in self.feeds.iter().zip(&self.feed_signals) {
+                    f.write_signals(t, &self.y, &mut m[start..start + len]);
+                }
             }
             // 3. Controllers (zero-order hold in between).
             for (c, &n) in self.controllers.iter_mut().zip(&self.every) {
@@ -577,10 +534,10 @@ impl<P: Plant> Simulation<P> {
                     c.update(t, &self.meas, &mut self.cmd);
                 }
             }
-            self.assemble_inputs(t, t, s, speed);
+            self.assemble_inputs(t);
             // 4. Trace.
             if k % self.out_every == 0 || k == self.n_ticks {
-                self.record(t, angle, &mut trace);
+                self.record(t, &mut trace);
                 progress(Progress {
                     t,
                     duration: self.config.duration,
@@ -593,7 +550,7 @@ impl<P: Plant> Simulation<P> {
             let t_next = self.tick_time(k + 1);
             let eps = 1e-9 * self.config.tick;
             let mut ta = t;
-            let bps = self.driver.breakpoints();
+            let bps = &self.breakpoints;
             let mut bi = 0;
             loop {
                 while bi < bps.len() && bps[bi] <= ta + eps {
@@ -607,13 +564,8 @@ impl<P: Plant> Simulation<P> {
                 let mut sys = Closed {
                     plant: &mut self.plant,
                     u: &mut self.u,
-                    inputs: &self.inputs,
-                    driver: &self.driver,
-                    road: &self.road,
-                    piece_time: 0.5 * (ta + tb),
-                    t_tick: t,
-                    s_tick: s,
-                    speed,
+                    feeds: &self.feeds,
+                    piece: 0.5 * (ta + tb),
                     dim: self.x.len(),
                 };
                 self.integrator
@@ -630,78 +582,51 @@ impl<P: Plant> Simulation<P> {
                     state: self.plant.state_names()[j].clone(),
                 });
             }
-            s += speed * (t_next - t);
+            for f in self.feeds.iter_mut() {
+                f.advance(t, t_next);
+            }
         }
         Ok(trace)
     }
 
-    fn assemble_inputs(&mut self, t: f64, piece_time: f64, s: f64, speed: f64) {
-        fill_inputs(
-            &mut self.u,
-            &self.inputs,
-            self.cmd.values(),
-            &self.driver,
-            &self.road,
-            t,
-            piece_time,
-            s,
-            speed,
-        );
+    /// Writes the plant input vector at the tick `t`: held commands, then
+    /// the feeds' inputs.
+    fn assemble_inputs(&mut self, t: f64) {
+        let cmd = self.cmd.values();
+        for (v, src) in self.u.iter_mut().zip(&self.commands_of) {
+            if let Some(i) = *src {
+                *v = cmd[i];
+            }
+        }
+        for f in &self.feeds {
+            f.write_inputs(t, t, &mut self.u);
+        }
     }
 
-    fn record(&mut self, t: f64, angle: f64, trace: &mut Trace) {
-        let delta = self.config.geometry.steering_ratio * angle;
+    fn record(&mut self, t: f64, trace: &mut Trace) {
         for (v, col) in self.row.iter_mut().zip(&self.columns) {
             *v = match *col {
                 Column::Time => t,
-                Column::YawRateRef => self.reference.yaw_rate(self.y[self.speed_out], delta),
-                Column::DriverDelta => delta,
-                Column::HandwheelAngle => angle,
                 Column::Output(j) => self.y[j],
                 Column::Input(j) => self.u[j],
-                Column::Measured(j) => self.meas.values()[j],
+                Column::Signal(j) | Column::Measured(j) => self.meas.values()[j],
             };
         }
         trace.push_row(&self.row);
     }
 }
 
-/// Writes the plant input vector: held commands, the driver's rate and the
-/// road velocities at time `t` (cg at `s + speed (t - t_tick)`; here the
-/// caller passes `t = t_tick`).
-#[allow(clippy::too_many_arguments)]
-fn fill_inputs(
-    u: &mut [f64],
-    inputs: &[InputSource],
-    cmd: &[f64],
-    driver: &SteerProfile,
-    road: &Road,
-    t: f64,
-    piece_time: f64,
-    s: f64,
-    speed: f64,
-) {
-    for (v, src) in u.iter_mut().zip(inputs) {
-        *v = match *src {
-            InputSource::Command(i) => cmd[i],
-            InputSource::HandwheelRate => driver.eval(t, piece_time).1,
-            InputSource::Road(track, offset) => road.velocity(track, s + offset, speed),
-        };
-    }
+fn feed_label(i: usize, f: &dyn Feed) -> String {
+    format!("feed `{}` (#{})", f.name(), i + 1)
 }
 
 /// The plant with its inputs closed over, as an ODE system for one piece
-/// of a tick.
+/// of a tick: commands as held, fed inputs evaluated at each stage time.
 struct Closed<'a, P: Plant> {
     plant: &'a mut P,
     u: &'a mut [f64],
-    inputs: &'a [InputSource],
-    driver: &'a SteerProfile,
-    road: &'a Road,
-    piece_time: f64,
-    t_tick: f64,
-    s_tick: f64,
-    speed: f64,
+    feeds: &'a [Box<dyn Feed>],
+    piece: f64,
     dim: usize,
 }
 
@@ -711,36 +636,9 @@ impl<P: Plant> OdeSystem for Closed<'_, P> {
     }
 
     fn rhs(&mut self, t: f64, x: &[f64], dx: &mut [f64]) {
-        let s = self.s_tick + self.speed * (t - self.t_tick);
-        for (v, src) in self.u.iter_mut().zip(self.inputs) {
-            match *src {
-                InputSource::Command(_) => {}
-                InputSource::HandwheelRate => *v = self.driver.eval(t, self.piece_time).1,
-                InputSource::Road(track, offset) => {
-                    *v = self.road.velocity(track, s + offset, self.speed);
-                }
-            }
+        for f in self.feeds {
+            f.write_inputs(t, self.piece, self.u);
         }
         self.plant.derivatives(t, x, self.u, dx);
-    }
-}
-
-impl<P: Plant> Simulation<P> {
-    /// [`Simulation::new`] from the parts built by
-    /// [`crate::scenario::Scenario::build`].
-    pub fn from_parts(
-        plant: P,
-        x0: Vec<f64>,
-        parts: crate::scenario::ScenarioParts,
-    ) -> Result<Self, SimError> {
-        Self::new(
-            plant,
-            x0,
-            parts.config,
-            parts.controllers,
-            parts.sensors,
-            parts.road,
-            parts.driver,
-        )
     }
 }

@@ -38,8 +38,8 @@ pub struct SensorConfig {
     /// 0 is noise-free. Too large drowns the signal; a PI controller
     /// integrates it into a random walk of the command.
     pub noise_std: f64,
-    /// Constant additive bias \[signal unit\]; default 0. A yaw-rate bias
-    /// makes a PI yaw controller steer on the straight.
+    /// Constant additive bias \[signal unit\]; default 0. A bias on a
+    /// measured error makes a PI controller act at rest.
     pub bias: f64,
     /// Time constant of a first-order lag \[s\]; 0 is no lag. Too large adds
     /// phase lag that destabilises feedback loops.
@@ -230,7 +230,7 @@ mod tests {
     const DT: f64 = 0.001;
 
     fn sensor(cfg: SensorConfig) -> Sensor {
-        Sensor::new(&cfg, DT, 42, stream_of("yaw_rate")).unwrap()
+        Sensor::new(&cfg, DT, 42, stream_of("speed")).unwrap()
     }
 
     #[test]
@@ -346,7 +346,7 @@ mod tests {
         s.reset();
         let again: Vec<u64> = (0..64).map(|_| s.sample(0.0).to_bits()).collect();
         assert_eq!(first, again);
-        assert_ne!(stream_of("yaw_rate"), stream_of("ay"));
+        assert_ne!(stream_of("speed"), stream_of("position"));
     }
 
     #[test]

@@ -11,9 +11,9 @@
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use bondsim_sim::scenario::Scenario;
+use bondsim_drive::scenario::Scenario;
+use bondsim_drive::vehicle_plant::{RunSetupError, simulation_from_scenario};
 use bondsim_sim::trace::Trace;
-use bondsim_sim::vehicle_plant::{RunSetupError, simulation_from_scenario};
 use clap::Args;
 use indicatif::MultiProgress;
 

@@ -5,9 +5,9 @@
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
 
+use bondsim_drive::vehicle_plant::{RunSetupError, VehiclePlant, simulation_from_file};
 use bondsim_sim::runner::{Progress, SimError, Simulation};
 use bondsim_sim::trace::Trace;
-use bondsim_sim::vehicle_plant::{RunSetupError, VehiclePlant, simulation_from_file};
 use clap::Args;
 use indicatif::{MultiProgress, ProgressBar, ProgressStyle};
 use thiserror::Error;

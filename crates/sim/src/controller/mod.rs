@@ -1,33 +1,22 @@
 //! Controllers in the loop.
 //!
 //! A [`Controller`] runs at its own period. At each of its ticks it reads
-//! [`Measurements`] (sensed plant outputs and driver signals) and writes
-//! [`Commands`] (plant inputs); between its ticks the commands are held
-//! (zero-order hold). Signals are resolved by name once, in
-//! [`Controller::bind`].
+//! [`Measurements`] (sensed plant outputs, the signals the feeds offer, and
+//! `t`) and writes [`Commands`] (plant inputs no feed drives); between its
+//! ticks the commands are held (zero-order hold). Signals are resolved by
+//! name once, in [`Controller::bind`].
 //!
-//! Built in: [`Skyhook`] suspension, [`SteerYaw`] (PI yaw-rate control
-//! through the additive-steering motor current), [`BrakeYaw`] (PI yaw-rate
-//! control through differential braking with a wheel-slip limiter) and
-//! [`Passive`] (does nothing). The yaw controllers track the neutral-steer
-//! yaw rate of [`NeutralSteer`]. See `examples/custom_controller.rs` for a
-//! controller written outside the crate.
+//! Generic parts here: the trait, the signal slots, a [`Pi`] law and the
+//! [`Passive`] controller. The vehicle's controllers (skyhook, yaw PI by
+//! steering and by braking) live in `bondsim-drive`.
 
-mod brake_yaw;
 mod passive;
 mod pi;
-mod reference;
 mod signals;
-mod skyhook;
-mod steer_yaw;
 
-pub use brake_yaw::{BrakeYaw, BrakeYawParams, SlipAction};
 pub use passive::Passive;
 pub use pi::Pi;
-pub use reference::NeutralSteer;
 pub use signals::{CmdId, Commands, MeasId, Measurements};
-pub use skyhook::{Skyhook, SkyhookParams};
-pub use steer_yaw::{SteerYaw, SteerYawParams};
 
 use crate::error::SetupError;
 
@@ -53,10 +42,3 @@ pub trait Controller: Send {
 
 /// The default period of the built-in controllers \[s\].
 pub const DEFAULT_PERIOD: f64 = 1e-3;
-
-fn default_period() -> f64 {
-    DEFAULT_PERIOD
-}
-
-#[cfg(test)]
-mod tests;

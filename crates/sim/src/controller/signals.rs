@@ -11,23 +11,19 @@ pub struct MeasId(usize);
 pub struct CmdId(usize);
 
 /// What the controllers see: one slot per plant output (after its sensor),
-/// plus the signals the runner supplies itself:
-///
-/// * `t` \[s\]: the tick time;
-/// * `handwheel_angle` \[rad\] and `handwheel_rate` \[rad/s\]: the driver's;
-/// * `driver_delta` \[rad\]: the driver's road-wheel steer command, hand-wheel
-///   angle times the steering gear ratio.
+/// then `t` \[s\] (the tick time), then the signals the feeds offer
+/// ([`crate::feed::Feed::signals`], true values).
 ///
 /// Controllers look slots up once in [`super::Controller::bind`] and read
 /// them by handle in the loop.
 ///
 /// ```
 /// use bondsim_sim::controller::Measurements;
-/// let mut m = Measurements::new(vec!["yaw_rate".into(), "u".into()]);
-/// let r = m.id("yaw_rate").unwrap();
+/// let mut m = Measurements::new(vec!["speed".into(), "t".into()]);
+/// let r = m.id("speed").unwrap();
 /// m.set(r, 0.2);
 /// assert_eq!(m.get(r), 0.2);
-/// assert!(m.id("ay").is_err());
+/// assert!(m.id("position").is_err());
 /// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct Measurements {
@@ -83,8 +79,8 @@ impl Measurements {
     }
 }
 
-/// What the controllers drive: one slot per plant input that neither the
-/// driver (`handwheel_rate`) nor the road (`road_velocity_<i>`) supplies.
+/// What the controllers drive: one slot per plant input that no feed
+/// drives.
 /// Values persist between writes, which is the zero-order hold: a slot
 /// keeps its value until its controller's next tick. Slots nobody writes
 /// stay zero.
@@ -94,13 +90,13 @@ impl Measurements {
 ///
 /// ```
 /// use bondsim_sim::controller::Commands;
-/// let mut c = Commands::new(vec!["steer_motor_current".into()]);
-/// c.set_claimant("steer PI");
-/// let i = c.claim("steer_motor_current").unwrap();
+/// let mut c = Commands::new(vec!["voltage".into()]);
+/// c.set_claimant("speed PI");
+/// let i = c.claim("voltage").unwrap();
 /// c.set(i, 3.0);
 /// assert_eq!(c.get(i), 3.0);
 /// c.set_claimant("other");
-/// assert!(c.claim("steer_motor_current").is_err());
+/// assert!(c.claim("voltage").is_err());
 /// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct Commands {

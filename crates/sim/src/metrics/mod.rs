@@ -5,13 +5,13 @@
 //! returns NaN or an infinity. A [`MetricSet`] holds metrics under unique
 //! names, lists them with units and descriptions, and evaluates one by
 //! name, so the CLI summary, batch runs and bindings share one definition
-//! of, for example, `yaw_ratio`.
+//! of, for example, `yaw_ratio` (the vehicle drive's catalogue is
+//! `bondsim_drive::metrics`).
 //!
 //! | module | what |
 //! |---|---|
 //! | [`signal`] | functions on sampled signals (value at a time, peaks, response times, linear fits) used by metrics and test procedures |
 //! | [`generic`] | metrics on any column: final value, peak of the absolute value, mean/min/max over a window, ratio of two means |
-//! | [`drive`] | the vehicle drive's catalogue (`yaw_ratio`, `final_speed`, `max_abs_slip_rl`, ...) over the standard trace columns |
 //!
 //! ```
 //! use bondsim_sim::metrics::{MetricSet, MetricValue, generic::Final};
@@ -25,7 +25,6 @@
 //! assert!(set.evaluate("nope", &tr).is_err());
 //! ```
 
-pub mod drive;
 pub mod generic;
 pub mod signal;
 

@@ -1,0 +1,311 @@
+//! The vehicle loop: the generic [`Simulation`] with a driver and a road.
+//!
+//! Two [`Feed`]s make a drive out of the generic loop:
+//!
+//! * [`DriverFeed`] drives the plant input `handwheel_rate` \[rad/s\] from a
+//!   [`SteerProfile`] (exact at every stage time; its breakpoints stop the
+//!   integration) and offers the signals `handwheel_angle` \[rad\],
+//!   `handwheel_rate` \[rad/s\], `driver_delta` \[rad\] (road-wheel command,
+//!   steering ratio times hand-wheel angle) and `yaw_rate_ref` \[rad/s\]
+//!   (the neutral-steer yaw rate from the true forward speed `u` and
+//!   `driver_delta`).
+//! * [`RoadFeed`] drives `road_velocity_<i>` \[m/s, up\] under each wheel:
+//!   the car's distance along the road advances at the forward speed `u`
+//!   sampled at the tick, front wheels at `s + a`, rear wheels at `s - b`,
+//!   left wheels on the left track.
+//!
+//! The vehicle's dimensions come from its own parameters
+//! ([`crate::vehicle_plant::VehiclePlant::geometry`]); nothing keeps a copy.
+
+use bondsim_sim::controller::Controller;
+use bondsim_sim::error::{ParamError, SetupError};
+use bondsim_sim::feed::{Feed, PlantSignals};
+use bondsim_sim::plant::{Plant, SignalKind, index_of};
+use bondsim_sim::runner::{OutputSpec, SensorSuite, SimConfig, SimError, Simulation};
+
+use crate::controller::NeutralSteer;
+use crate::driver::SteerProfile;
+use crate::geometry::VehicleGeometry;
+use crate::road::{Road, Track};
+use crate::scenario::ScenarioParts;
+
+/// The columns every vehicle trace has, in this order (unless replaced
+/// with [`OutputSpec::columns`]).
+pub const STANDARD_COLUMNS: &[&str] = &[
+    "t",
+    "u",
+    "v",
+    "yaw_rate",
+    "yaw_rate_ref",
+    "ay",
+    "ax",
+    "delta",
+    "driver_delta",
+    "handwheel_angle",
+    "steer_motor_current",
+    "brake_current_fl",
+    "brake_current_fr",
+    "brake_current_rl",
+    "brake_current_rr",
+    "slip_fl",
+    "slip_fr",
+    "slip_rl",
+    "slip_rr",
+    "normal_force_fl",
+    "normal_force_fr",
+    "normal_force_rl",
+    "normal_force_rr",
+    "x",
+    "y",
+    "psi",
+];
+
+/// [`STANDARD_COLUMNS`] at `interval` \[s\], followed by `extra` columns
+/// that are not already present.
+///
+/// ```
+/// let spec = bondsim_drive::closed_loop::standard_output(0.01, &["az".to_string()]);
+/// assert_eq!(spec.columns[0], "t");
+/// assert_eq!(spec.columns.last().unwrap(), "az");
+/// ```
+pub fn standard_output(interval: f64, extra: &[String]) -> OutputSpec {
+    let mut columns: Vec<String> = STANDARD_COLUMNS.iter().map(|s| s.to_string()).collect();
+    for e in extra {
+        if !columns.contains(e) {
+            columns.push(e.clone());
+        }
+    }
+    OutputSpec { interval, columns }
+}
+
+/// The driver as a [`Feed`]: drives `handwheel_rate`, offers
+/// `handwheel_angle`, `handwheel_rate`, `driver_delta` and `yaw_rate_ref`.
+#[derive(Debug, Clone)]
+pub struct DriverFeed {
+    profile: SteerProfile,
+    ratio: f64,
+    reference: NeutralSteer,
+    rate_in: usize,
+    speed_out: usize,
+}
+
+/// The signals [`DriverFeed`] offers, in order.
+const DRIVER_SIGNALS: [&str; 4] = [
+    "handwheel_angle",
+    "handwheel_rate",
+    "driver_delta",
+    "yaw_rate_ref",
+];
+
+impl DriverFeed {
+    /// A driver following `profile` with the vehicle's dimensions.
+    pub fn new(profile: SteerProfile, geometry: &VehicleGeometry) -> Result<Self, ParamError> {
+        geometry.validate()?;
+        Ok(Self {
+            profile,
+            ratio: geometry.steering_ratio,
+            reference: NeutralSteer::new(geometry.wheelbase())?,
+            rate_in: 0,
+            speed_out: 0,
+        })
+    }
+
+    /// The hand-wheel profile.
+    pub fn profile(&self) -> &SteerProfile {
+        &self.profile
+    }
+}
+
+impl Feed for DriverFeed {
+    fn name(&self) -> &str {
+        "driver"
+    }
+
+    fn bind(&mut self, plant: PlantSignals<'_>) -> Result<Vec<usize>, SetupError> {
+        self.rate_in = index_of(plant.inputs, "handwheel_rate", SignalKind::Input, "driver")?;
+        self.speed_out = index_of(plant.outputs, "u", SignalKind::Output, "driver")?;
+        Ok(vec![self.rate_in])
+    }
+
+    #[inline]
+    fn write_inputs(&self, t: f64, piece: f64, u: &mut [f64]) {
+        u[self.rate_in] = self.profile.eval(t, piece).1;
+    }
+
+    fn breakpoints(&self) -> &[f64] {
+        self.profile.breakpoints()
+    }
+
+    fn signals(&self) -> Vec<String> {
+        DRIVER_SIGNALS.iter().map(|s| s.to_string()).collect()
+    }
+
+    fn write_signals(&self, t: f64, y: &[f64], out: &mut [f64]) {
+        let (angle, rate) = self.profile.eval(t, t);
+        let delta = self.ratio * angle;
+        out[0] = angle;
+        out[1] = rate;
+        out[2] = delta;
+        out[3] = self.reference.yaw_rate(y[self.speed_out], delta);
+    }
+}
+
+/// The road as a [`Feed`]: drives `road_velocity_<i>` under each wheel.
+///
+/// The distance `s` of the centre of gravity along the road advances at
+/// the forward speed `u` sampled at each tick (the outputs at `t = 0` are
+/// evaluated with the road at rest, before the speed is known).
+#[derive(Debug, Clone)]
+pub struct RoadFeed {
+    road: Road,
+    /// Per corner fl, fr, rl, rr: plant input, track, offset from the cg \[m\].
+    wheels: [(usize, Track, f64); 4],
+    speed_out: usize,
+    /// Distance of the cg along the road at the last tick \[m\].
+    s: f64,
+    /// Forward speed sampled at the last tick \[m/s\].
+    speed: f64,
+    /// The last tick \[s\].
+    t_tick: f64,
+}
+
+impl RoadFeed {
+    /// The road `road` under a vehicle with dimensions `geometry`.
+    pub fn new(road: Road, geometry: &VehicleGeometry) -> Result<Self, ParamError> {
+        geometry.validate()?;
+        let mut wheels = [(0, Track::Left, 0.0); 4];
+        for (c, w) in wheels.iter_mut().enumerate() {
+            let track = if c % 2 == 0 {
+                Track::Left
+            } else {
+                Track::Right
+            };
+            let offset = if c < 2 {
+                geometry.front_axle
+            } else {
+                -geometry.rear_axle
+            };
+            *w = (0, track, offset);
+        }
+        Ok(Self {
+            road,
+            wheels,
+            speed_out: 0,
+            s: 0.0,
+            speed: 0.0,
+            t_tick: 0.0,
+        })
+    }
+
+    /// The road.
+    pub fn road(&self) -> &Road {
+        &self.road
+    }
+}
+
+impl Feed for RoadFeed {
+    fn name(&self) -> &str {
+        "road"
+    }
+
+    fn bind(&mut self, plant: PlantSignals<'_>) -> Result<Vec<usize>, SetupError> {
+        let mut claimed = Vec::with_capacity(4);
+        for (w, corner) in self.wheels.iter_mut().zip(crate::CORNERS) {
+            let name = format!("road_velocity_{corner}");
+            w.0 = index_of(plant.inputs, &name, SignalKind::Input, "road")?;
+            claimed.push(w.0);
+        }
+        self.speed_out = index_of(plant.outputs, "u", SignalKind::Output, "road")?;
+        Ok(claimed)
+    }
+
+    #[inline]
+    fn write_inputs(&self, t: f64, _piece: f64, u: &mut [f64]) {
+        let s = self.s + self.speed * (t - self.t_tick);
+        for &(j, track, offset) in &self.wheels {
+            u[j] = self.road.velocity(track, s + offset, self.speed);
+        }
+    }
+
+    fn observe(&mut self, _t: f64, y: &[f64]) {
+        self.speed = y[self.speed_out];
+    }
+
+    fn advance(&mut self, t0: f64, t1: f64) {
+        self.s += self.speed * (t1 - t0);
+        self.t_tick = t1;
+    }
+
+    fn reset(&mut self) {
+        self.s = 0.0;
+        self.speed = 0.0;
+        self.t_tick = 0.0;
+    }
+}
+
+/// The vehicle loop: `plant` from `x0` with the driver and the road as
+/// feeds (in that order), the controllers and sensors, under `config`.
+///
+/// ```
+/// use bondsim_sim::controller::Controller;
+/// use bondsim_sim::runner::{SensorSuite, SimConfig};
+/// use bondsim_drive::closed_loop::{simulation, standard_output};
+/// use bondsim_drive::controller::{Skyhook, SkyhookParams};
+/// use bondsim_drive::driver::SteerProfile;
+/// use bondsim_drive::road::{RandomRoadParams, Road};
+/// use bondsim_drive::test_plant::TestCar;
+///
+/// let car = TestCar::default();
+/// let x0 = car.initial_state(12.5);
+/// let config = SimConfig {
+///     duration: 1.0,
+///     output: standard_output(0.01, &[]),
+///     ..Default::default()
+/// };
+/// let controllers: Vec<Box<dyn Controller>> =
+///     vec![Box::new(Skyhook::new(SkyhookParams::default()).unwrap())];
+/// let road = Road::random(&RandomRoadParams::default(), -3.0, 30.0).unwrap();
+/// let driver = SteerProfile::ramp(45f64.to_radians(), 0.1, 0.5).unwrap();
+/// let geometry = car.geometry();
+/// let mut sim = simulation(car, x0, config, geometry, controllers, SensorSuite::new(), road, driver)
+///     .unwrap();
+/// let trace = sim.run(|_| {}).unwrap();
+/// assert_eq!(trace.len(), 101);
+/// assert!(trace.column("yaw_rate").unwrap()[100] > 0.05);
+/// ```
+#[allow(clippy::too_many_arguments)]
+pub fn simulation<P: Plant>(
+    plant: P,
+    x0: Vec<f64>,
+    config: SimConfig,
+    geometry: VehicleGeometry,
+    controllers: Vec<Box<dyn Controller>>,
+    sensors: SensorSuite,
+    road: Road,
+    driver: SteerProfile,
+) -> Result<Simulation<P>, SimError> {
+    let feeds: Vec<Box<dyn Feed>> = vec![
+        Box::new(DriverFeed::new(driver, &geometry)?),
+        Box::new(RoadFeed::new(road, &geometry)?),
+    ];
+    Simulation::new(plant, x0, config, controllers, sensors, feeds)
+}
+
+/// [`simulation`] from the parts built by
+/// [`crate::scenario::Scenario::build`].
+pub fn from_parts<P: Plant>(
+    plant: P,
+    x0: Vec<f64>,
+    parts: ScenarioParts,
+) -> Result<Simulation<P>, SimError> {
+    simulation(
+        plant,
+        x0,
+        parts.config,
+        parts.geometry,
+        parts.controllers,
+        parts.sensors,
+        parts.road,
+        parts.driver,
+    )
+}

@@ -1,0 +1,577 @@
+//! Road surfaces: the vertical road velocity under each tyre.
+//!
+//! A road is a pair of elevation profiles `z(s)` along the distance `s`
+//! \[m\], one per wheel track (left, right). A tyre at distance `s` moving at
+//! forward speed `U` sees the vertical road velocity `U dz/ds (s)` \[m/s, up\].
+//! Because the profile is a function of distance, a rear wheel, which runs
+//! on the same track a wheelbase `L` behind the front one, sees the front
+//! wheel's input delayed by `L / U`, and the road does not depend on the
+//! time step.
+//!
+//! The random road is a sum of `N` sinusoids with random phases, an exact
+//! sample of the ISO 8608 displacement spectrum
+//! `Gd(n) = Gd(n0) (n / n0)^(-w)`, `n0 = 0.1` cycles/m, between `n_min` and
+//! `n_max` (log-spaced components). Its slope is tabulated on a fine
+//! spatial grid and interpolated linearly, so evaluation in the inner loop
+//! costs two table reads; outside the grid the exact sum is evaluated.
+
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::Deserialize;
+
+use bondsim_sim::error::{ParamError, positive};
+
+/// The reference spatial frequency of ISO 8608 \[cycles/m\].
+pub const ISO_N0: f64 = 0.1;
+
+/// ISO 8608 road class; the displacement PSD at `n0` is the geometric mean
+/// of the class's range.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+pub enum IsoClass {
+    /// Very good, Gd(n0) = 16e-6 m^3.
+    A,
+    /// Good, 64e-6 m^3.
+    B,
+    /// Average, 256e-6 m^3.
+    C,
+    /// Poor, 1024e-6 m^3.
+    D,
+    /// Very poor, 4096e-6 m^3.
+    E,
+    /// 16384e-6 m^3.
+    F,
+    /// 65536e-6 m^3.
+    G,
+    /// 262144e-6 m^3.
+    H,
+}
+
+impl IsoClass {
+    /// Gd(n0) \[m^3\] of the class.
+    pub fn gd0(self) -> f64 {
+        let k = self as i32; // A = 0
+        16e-6 * 4f64.powi(k)
+    }
+}
+
+/// How rough the random road is.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Roughness {
+    /// An ISO 8608 class.
+    Iso(IsoClass),
+    /// The displacement PSD at `n0`, Gd(n0) \[m^3\]; > 0.
+    Gd0(f64),
+    /// The spectrum shape of ISO 8608 scaled so that the RMS road velocity
+    /// at `speed` \[m/s\] is `rms` \[m/s\].
+    RmsVelocity {
+        /// Target RMS vertical road velocity \[m/s\]; > 0.
+        rms: f64,
+        /// Forward speed at which the target holds \[m/s\]; > 0.
+        speed: f64,
+    },
+}
+
+/// Settings of the random road.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RandomRoadParams {
+    /// Seed of the phases. Same seed, same road bit for bit; a different
+    /// seed gives a different road.
+    pub seed: u64,
+    /// Roughness level. Default ISO class C (average road).
+    pub roughness: Roughness,
+    /// Waviness `w` of the PSD \[-\]. Default 2 (ISO 8608). Larger: more
+    /// long-wave content relative to short waves.
+    pub waviness: f64,
+    /// Lowest spatial frequency \[cycles/m\]. Default 0.011 (90 m waves, the
+    /// ISO 8608 range). Smaller adds long waves that mostly heave the car.
+    pub n_min: f64,
+    /// Highest spatial frequency \[cycles/m\]. Default 2.83 (0.35 m waves, the
+    /// ISO 8608 range). With w = 2 the road velocity spectrum is flat, so
+    /// the RMS velocity grows as `sqrt(n_max)`; larger values excite wheel
+    /// hop at low speed.
+    pub n_max: f64,
+    /// Number of sinusoids \[-\]. Default 256. Too few: a visibly periodic,
+    /// non-Gaussian road; the set-up cost grows in proportion.
+    pub components: usize,
+    /// Correlation coefficient between the left and right tracks \[-\], in
+    /// \[-1, 1\]. Default 0 (independent tracks). 1 gives identical tracks
+    /// (pure heave and pitch, no roll input).
+    pub correlation: f64,
+    /// Spacing of the slope table \[m\]. Default 0.01. Must not exceed
+    /// `1 / (8 n_max)`; the linear-interpolation error grows with its
+    /// square, the memory as its inverse.
+    pub grid_spacing: f64,
+}
+
+impl Default for RandomRoadParams {
+    fn default() -> Self {
+        Self {
+            seed: 0,
+            roughness: Roughness::Iso(IsoClass::C),
+            waviness: 2.0,
+            n_min: 0.011,
+            n_max: 2.83,
+            components: 256,
+            correlation: 0.0,
+            grid_spacing: 0.01,
+        }
+    }
+}
+
+impl RandomRoadParams {
+    /// Checks every value.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        match self.roughness {
+            Roughness::Iso(_) => {}
+            Roughness::Gd0(g) => {
+                positive("gd0", g)?;
+            }
+            Roughness::RmsVelocity { rms, speed } => {
+                positive("rms_velocity", rms)?;
+                positive("rms_speed", speed)?;
+            }
+        }
+        positive("waviness", self.waviness)?;
+        positive("n_min", self.n_min)?;
+        positive("n_max", self.n_max)?;
+        if self.n_max <= self.n_min {
+            return Err(ParamError::new(
+                "n_max",
+                "a spatial frequency above n_min",
+                self.n_max,
+            ));
+        }
+        if self.components == 0 || self.components > 100_000 {
+            return Err(ParamError::new(
+                "components",
+                "an integer in 1..=100000",
+                self.components,
+            ));
+        }
+        if !(-1.0..=1.0).contains(&self.correlation) {
+            return Err(ParamError::new(
+                "correlation",
+                "a number in [-1, 1]",
+                self.correlation,
+            ));
+        }
+        positive("grid_spacing", self.grid_spacing)?;
+        if self.grid_spacing > 1.0 / (8.0 * self.n_max) {
+            return Err(ParamError::new(
+                "grid_spacing",
+                "at most 1 / (8 n_max) m",
+                self.grid_spacing,
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// A wheel track.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Track {
+    /// The left wheels' track.
+    Left,
+    /// The right wheels' track.
+    Right,
+}
+
+/// One sinusoid of a profile: `amp cos(k s + phase)`, `k = 2 pi n`.
+#[derive(Debug, Clone, Copy)]
+struct Wave {
+    amp: f64,
+    k: f64,
+    phase: f64,
+}
+
+/// A random road profile pair.
+#[derive(Debug, Clone)]
+struct RandomRoad {
+    params: RandomRoadParams,
+    /// Left track waves, then the right track's: the right track is
+    /// `rho * left + sqrt(1 - rho^2) * independent`.
+    left: Vec<Wave>,
+    right: Vec<Wave>,
+    s0: f64,
+    ds: f64,
+    slope_left: Vec<f64>,
+    slope_right: Vec<f64>,
+    /// RMS of the slope \[-\].
+    rms_slope: f64,
+}
+
+fn profile(waves: &[Wave], s: f64) -> f64 {
+    waves
+        .iter()
+        .map(|w| w.amp * (w.k * s + w.phase).cos())
+        .sum()
+}
+
+fn slope(waves: &[Wave], s: f64) -> f64 {
+    waves
+        .iter()
+        .map(|w| -w.amp * w.k * (w.k * s + w.phase).sin())
+        .sum()
+}
+
+/// Tabulates the slope of `waves` at `s0 + j ds`, `j < n`, by rotating each
+/// wave's phasor (re-anchored exactly every 512 points).
+fn tabulate(waves: &[Wave], s0: f64, ds: f64, n: usize) -> Vec<f64> {
+    let mut out = vec![0.0; n];
+    for w in waves {
+        let (sd, cd) = (w.k * ds).sin_cos();
+        let mut j = 0;
+        while j < n {
+            let (mut s, mut c) = (w.k * (s0 + j as f64 * ds) + w.phase).sin_cos();
+            let end = (j + 512).min(n);
+            for v in &mut out[j..end] {
+                *v -= w.amp * w.k * s;
+                let s_new = s * cd + c * sd;
+                c = c * cd - s * sd;
+                s = s_new;
+            }
+            j = end;
+        }
+    }
+    out
+}
+
+/// The road under the car.
+///
+/// ```
+/// use bondsim_drive::road::{RandomRoadParams, Road, Track};
+/// let params = RandomRoadParams { seed: 3, ..Default::default() };
+/// let road = Road::random(&params, -5.0, 200.0).unwrap();
+/// let v = road.velocity(Track::Left, 10.0, 12.5);
+/// assert!(v.is_finite());
+/// assert!(road.rms_velocity(12.5) > 0.05);
+/// assert_eq!(Road::smooth().velocity(Track::Right, 10.0, 12.5), 0.0);
+/// ```
+#[derive(Debug, Clone)]
+pub struct Road {
+    random: Option<RandomRoad>,
+}
+
+impl Road {
+    /// A flat road: zero road velocity everywhere.
+    pub fn smooth() -> Self {
+        Self { random: None }
+    }
+
+    /// A random road tabulated for distances in `\[start, end\]` \[m\]
+    /// (outside, the exact sum is evaluated, more slowly). The runner uses
+    /// `start` = minus the rear overhang of the wheels and `end` = a bound
+    /// on the distance the front wheels travel.
+    pub fn random(params: &RandomRoadParams, start: f64, end: f64) -> Result<Self, ParamError> {
+        params.validate()?;
+        if !(start.is_finite() && end.is_finite() && end > start) {
+            return Err(ParamError::new(
+                "length",
+                "a finite range with end > start",
+                format!("[{start}, {end}]"),
+            ));
+        }
+        let ds = params.grid_spacing;
+        let n_pts = ((end - start) / ds).ceil() as usize + 2;
+        if n_pts > 50_000_000 {
+            return Err(ParamError::new(
+                "grid_spacing",
+                "a grid of at most 5e7 points over the road length",
+                ds,
+            ));
+        }
+        let w = params.waviness;
+        let gd = |gd0: f64, n: f64| gd0 * (n / ISO_N0).powf(-w);
+        let nc = params.components;
+        let ratio = params.n_max / params.n_min;
+        // Unit-roughness spectrum (Gd(n0) = 1), scaled below.
+        let mut unit = Vec::with_capacity(nc);
+        for i in 0..nc {
+            let lo = params.n_min * ratio.powf(i as f64 / nc as f64);
+            let hi = params.n_min * ratio.powf((i + 1) as f64 / nc as f64);
+            let n = (lo * hi).sqrt();
+            let amp = (2.0 * gd(1.0, n) * (hi - lo)).sqrt();
+            unit.push((amp, 2.0 * std::f64::consts::PI * n));
+        }
+        let unit_slope_var: f64 = unit.iter().map(|(a, k)| 0.5 * (a * k).powi(2)).sum();
+        let gd0 = match params.roughness {
+            Roughness::Iso(c) => c.gd0(),
+            Roughness::Gd0(g) => g,
+            Roughness::RmsVelocity { rms, speed } => (rms / speed).powi(2) / unit_slope_var,
+        };
+        let scale = gd0.sqrt();
+        let mut rng = ChaCha8Rng::seed_from_u64(params.seed);
+        let tau = 2.0 * std::f64::consts::PI;
+        let phases = |rng: &mut ChaCha8Rng| -> Vec<f64> {
+            (0..nc).map(|_| rng.random_range(0.0..tau)).collect()
+        };
+        let ph_left = phases(&mut rng);
+        let ph_indep = phases(&mut rng);
+        let rho = params.correlation;
+        let rho_c = (1.0 - rho * rho).max(0.0).sqrt();
+        let mut left = Vec::with_capacity(nc);
+        let mut right = Vec::with_capacity(2 * nc);
+        for (i, &(a, k)) in unit.iter().enumerate() {
+            left.push(Wave {
+                amp: scale * a,
+                k,
+                phase: ph_left[i],
+            });
+        }
+        for (i, &(a, k)) in unit.iter().enumerate() {
+            if rho != 0.0 {
+                right.push(Wave {
+                    amp: rho * scale * a,
+                    k,
+                    phase: ph_left[i],
+                });
+            }
+            if rho_c != 0.0 {
+                right.push(Wave {
+                    amp: rho_c * scale * a,
+                    k,
+                    phase: ph_indep[i],
+                });
+            }
+        }
+        let slope_left = tabulate(&left, start, ds, n_pts);
+        let slope_right = tabulate(&right, start, ds, n_pts);
+        Ok(Self {
+            random: Some(RandomRoad {
+                params: *params,
+                left,
+                right,
+                s0: start,
+                ds,
+                slope_left,
+                slope_right,
+                rms_slope: (gd0 * unit_slope_var).sqrt(),
+            }),
+        })
+    }
+
+    /// True for the flat road.
+    pub fn is_smooth(&self) -> bool {
+        self.random.is_none()
+    }
+
+    /// The random road's settings, if any.
+    pub fn params(&self) -> Option<&RandomRoadParams> {
+        self.random.as_ref().map(|r| &r.params)
+    }
+
+    /// Elevation of the road \[m\] at distance `s` \[m\] on `track` (exact sum).
+    pub fn height(&self, track: Track, s: f64) -> f64 {
+        match &self.random {
+            None => 0.0,
+            Some(r) => match track {
+                Track::Left => profile(&r.left, s),
+                Track::Right => profile(&r.right, s),
+            },
+        }
+    }
+
+    /// Slope `dz/ds` \[-\] at distance `s` \[m\] on `track`: interpolated from
+    /// the table inside it, exact outside. Allocation-free.
+    pub fn slope(&self, track: Track, s: f64) -> f64 {
+        let Some(r) = &self.random else {
+            return 0.0;
+        };
+        let table = match track {
+            Track::Left => &r.slope_left,
+            Track::Right => &r.slope_right,
+        };
+        let u = (s - r.s0) / r.ds;
+        if u >= 0.0 && u < (table.len() - 1) as f64 {
+            let j = u as usize;
+            let f = u - j as f64;
+            table[j] + f * (table[j + 1] - table[j])
+        } else {
+            match track {
+                Track::Left => slope(&r.left, s),
+                Track::Right => slope(&r.right, s),
+            }
+        }
+    }
+
+    /// Vertical road velocity \[m/s, up\] under a tyre at distance `s` \[m\] on
+    /// `track` moving forward at `speed` \[m/s\].
+    pub fn velocity(&self, track: Track, s: f64, speed: f64) -> f64 {
+        speed * self.slope(track, s)
+    }
+
+    /// RMS vertical road velocity \[m/s\] seen by a wheel at forward speed
+    /// `speed` \[m/s\], from the spectrum (the same on both tracks).
+    pub fn rms_velocity(&self, speed: f64) -> f64 {
+        self.random
+            .as_ref()
+            .map_or(0.0, |r| speed.abs() * r.rms_slope)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn road(seed: u64, rho: f64) -> Road {
+        let p = RandomRoadParams {
+            seed,
+            correlation: rho,
+            ..Default::default()
+        };
+        Road::random(&p, -3.0, 400.0).unwrap()
+    }
+
+    fn rms_on_grid(road: &Road, track: Track, speed: f64) -> f64 {
+        let n = 40_000;
+        let ds = 400.0 / n as f64;
+        let sum: f64 = (0..n)
+            .map(|j| road.velocity(track, j as f64 * ds, speed).powi(2))
+            .sum();
+        (sum / n as f64).sqrt()
+    }
+
+    #[test]
+    fn iso_classes_step_by_four() {
+        assert_eq!(IsoClass::A.gd0(), 16e-6);
+        assert_eq!(IsoClass::C.gd0(), 256e-6);
+        assert!((IsoClass::H.gd0() - 262_144e-6).abs() < 1e-12);
+    }
+
+    #[test]
+    fn rms_velocity_matches_the_profile() {
+        let r = road(1, 0.0);
+        for track in [Track::Left, Track::Right] {
+            let measured = rms_on_grid(&r, track, 12.5);
+            let reported = r.rms_velocity(12.5);
+            assert!(
+                (measured / reported - 1.0).abs() < 0.08,
+                "{measured} vs {reported}"
+            );
+        }
+        // Velocity scales with speed.
+        assert!((r.rms_velocity(25.0) / r.rms_velocity(12.5) - 2.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn rms_target_is_met() {
+        let p = RandomRoadParams {
+            roughness: Roughness::RmsVelocity {
+                rms: 0.15,
+                speed: 12.5,
+            },
+            ..Default::default()
+        };
+        let r = Road::random(&p, 0.0, 10.0).unwrap();
+        assert!((r.rms_velocity(12.5) - 0.15).abs() < 1e-12);
+    }
+
+    #[test]
+    fn table_matches_exact_slope() {
+        let r = road(2, 0.3);
+        let rr = r.random.as_ref().unwrap();
+        for j in 0..2000 {
+            let s = -2.9 + j as f64 * 0.1237;
+            let exact = slope(&rr.left, s);
+            let interp = r.slope(Track::Left, s);
+            assert!((exact - interp).abs() < 0.01 * rr.rms_slope, "s {s}");
+            let exact = slope(&rr.right, s);
+            assert!((exact - r.slope(Track::Right, s)).abs() < 0.01 * rr.rms_slope);
+        }
+        // Outside the table the exact sum is used.
+        assert_eq!(r.slope(Track::Left, 1000.0), slope(&rr.left, 1000.0));
+    }
+
+    #[test]
+    fn slope_is_derivative_of_height() {
+        let r = road(4, 0.0);
+        let h = 1e-5;
+        for s in [0.3, 7.0, 55.5] {
+            let fd = (r.height(Track::Left, s + h) - r.height(Track::Left, s - h)) / (2.0 * h);
+            let rr = r.random.as_ref().unwrap();
+            assert!((fd - slope(&rr.left, s)).abs() < 1e-6);
+        }
+    }
+
+    #[test]
+    fn seed_determinism() {
+        let a = road(7, 0.0);
+        let b = road(7, 0.0);
+        let c = road(8, 0.0);
+        let mut differs = false;
+        for j in 0..500 {
+            let s = j as f64 * 0.31;
+            for t in [Track::Left, Track::Right] {
+                assert_eq!(
+                    a.velocity(t, s, 12.5).to_bits(),
+                    b.velocity(t, s, 12.5).to_bits()
+                );
+                differs |= a.velocity(t, s, 12.5) != c.velocity(t, s, 12.5);
+            }
+        }
+        assert!(differs);
+    }
+
+    #[test]
+    fn track_correlation() {
+        let corr = |r: &Road| {
+            let n = 40_000;
+            let (mut sl, mut sr, mut slr) = (0.0, 0.0, 0.0);
+            for j in 0..n {
+                let s = j as f64 * 0.01;
+                let (a, b) = (r.slope(Track::Left, s), r.slope(Track::Right, s));
+                sl += a * a;
+                sr += b * b;
+                slr += a * b;
+            }
+            slr / (sl * sr).sqrt()
+        };
+        assert!(corr(&road(5, 0.0)).abs() < 0.15);
+        assert!((corr(&road(5, 1.0)) - 1.0).abs() < 1e-12);
+        assert!((corr(&road(5, 0.7)) - 0.7).abs() < 0.15);
+    }
+
+    #[test]
+    fn smooth_road_is_flat() {
+        let r = Road::smooth();
+        assert!(r.is_smooth());
+        assert_eq!(r.velocity(Track::Left, 3.0, 20.0), 0.0);
+        assert_eq!(r.height(Track::Right, 3.0), 0.0);
+        assert_eq!(r.rms_velocity(20.0), 0.0);
+    }
+
+    #[test]
+    fn bad_parameters_are_rejected() {
+        let base = RandomRoadParams::default();
+        let bad = [
+            RandomRoadParams {
+                n_max: 0.001,
+                ..base
+            },
+            RandomRoadParams {
+                correlation: 1.5,
+                ..base
+            },
+            RandomRoadParams {
+                components: 0,
+                ..base
+            },
+            RandomRoadParams {
+                grid_spacing: 0.1,
+                ..base
+            },
+            RandomRoadParams {
+                roughness: Roughness::Gd0(-1.0),
+                ..base
+            },
+            RandomRoadParams {
+                waviness: f64::NAN,
+                ..base
+            },
+        ];
+        for p in bad {
+            assert!(Road::random(&p, 0.0, 10.0).is_err(), "{p:?}");
+        }
+        assert!(Road::random(&base, 10.0, 0.0).is_err());
+    }
+}

@@ -1,0 +1,807 @@
+//! Scenario files: one TOML file describes a whole run.
+//!
+//! ```toml
+//! [sim]
+//! duration = 10.0        # s, required
+//! step = 0.001           # s, integration step (rk4) or first trial step
+//! integrator = "rk4"     # "rk4", "dopri5" or "implicit"
+//! # tick = 0.001         # s, control tick; default = step
+//! # rtol = 1e-6, atol = 1e-8, max_step = inf, max_steps = 100000 (adaptive)
+//! # seed = 0            # sensor-noise seed; also the road's if [road] has none
+//!
+//! [initial]
+//! speed = 12.5           # m/s, required
+//!
+//! [driver.steer]         # hand-wheel angle; default kind = "none"
+//! kind = "ramp"          # "ramp", "step", "sine" or "none"
+//! amplitude_deg = 45.0   # deg, left positive (ramp, step, sine)
+//! start = 0.5            # s (default 0)
+//! duration = 1.0         # s (ramp only)
+//! # transition = 0.05    # s (step only, default 0.05)
+//! # frequency = 0.5      # Hz (sine only)
+//!
+//! [road]
+//! kind = "random"        # or "smooth" (default)
+//! seed = 1
+//! iso_class = "C"        # or gd0 = 256e-6 (m^3), rms_velocity = 0.2 (m/s at initial.speed)
+//!                        # or rms_cg_acceleration = 0.3 (m/s^2, calibrated against the vehicle)
+//! # waviness = 2, n_min = 0.011, n_max = 2.83, components = 256,
+//! # correlation = 0, grid_spacing = 0.01
+//!
+//! [control]
+//! suspension = "skyhook" # or "passive" (default)
+//! yaw = "steer"          # or "brake" or "none" (default)
+//! [control.skyhook]      # optional: damping, force_limit, period
+//! [control.steer]        # optional: kp, ki, current_limit, period
+//! [control.brake]        # optional: kp, ki, current_limit, slip_limit, slip_action, deadband, period
+//!
+//! [sensors.yaw_rate]     # optional, per plant output: sample_period, noise_std, bias, lag, delay, quantum
+//!
+//! [vehicle]              # opaque here; the vehicle crate parses it
+//!
+//! [output]
+//! interval = 0.01        # s
+//! columns = ["wheel_speed_fl"]   # extra columns beyond the standard ones
+//! ```
+//!
+//! Every table rejects unknown keys. Every error names the file, the key
+//! and what was expected.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use serde::Deserialize;
+use thiserror::Error;
+
+use bondsim_ode::{IntegratorKind, IntegratorSettings};
+use bondsim_sim::controller::{Controller, Passive};
+use bondsim_sim::error::{ParamError, integer_ratio};
+use bondsim_sim::runner::{SensorSuite, SimConfig};
+use bondsim_sim::sensor::SensorConfig;
+
+use crate::closed_loop::standard_output;
+use crate::controller::{
+    BrakeYaw, BrakeYawParams, NeutralSteer, Skyhook, SkyhookParams, SteerYaw, SteerYawParams,
+};
+use crate::driver::{DEFAULT_STEP_TRANSITION, SteerProfile};
+use crate::geometry::VehicleGeometry;
+use crate::road::{IsoClass, RandomRoadParams, Road, Roughness};
+
+/// Why a scenario could not be read or used.
+#[derive(Debug, Error)]
+pub enum ScenarioError {
+    /// The file could not be read.
+    #[error("{file}: cannot read: {source}")]
+    Io {
+        /// The file.
+        file: String,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// TOML syntax error, unknown key, or a value of the wrong type; the
+    /// message gives line, column, key and the expected values.
+    #[error("{file}: {message}")]
+    Parse {
+        /// The file.
+        file: String,
+        /// The parser's message.
+        message: String,
+    },
+    /// A value out of range, a missing key, or a key that does not apply.
+    #[error("{file}: `{key}`: expected {expected}, found {found}")]
+    Invalid {
+        /// The file.
+        file: String,
+        /// Dotted key path, e.g. `sim.duration`.
+        key: String,
+        /// What a valid value looks like.
+        expected: String,
+        /// What was found.
+        found: String,
+    },
+}
+
+impl ScenarioError {
+    /// The dotted key of an [`ScenarioError::Invalid`] error.
+    pub fn key(&self) -> Option<&str> {
+        match self {
+            Self::Invalid { key, .. } => Some(key),
+            _ => None,
+        }
+    }
+}
+
+/// `"rk4"`, `"dopri5"` or `"implicit"` ([`IntegratorKind::from_name`]).
+fn integrator_kind<'de, D: serde::Deserializer<'de>>(d: D) -> Result<IntegratorKind, D::Error> {
+    let name = String::deserialize(d)?;
+    IntegratorKind::from_name(&name)
+        .ok_or_else(|| serde::de::Error::unknown_variant(&name, IntegratorKind::NAMES))
+}
+
+/// `\[sim\]`.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SimSection {
+    /// Simulated time \[s\]; > 0.
+    pub duration: f64,
+    /// Integration step \[s\] (RK4) or first trial step (adaptive). Default
+    /// 1e-3; at most `duration`.
+    #[serde(default = "default_step")]
+    pub step: f64,
+    /// Method. Default `rk4`.
+    #[serde(default, deserialize_with = "integrator_kind")]
+    pub integrator: IntegratorKind,
+    /// Control tick \[s\]. Default: `step`.
+    #[serde(default)]
+    pub tick: Option<f64>,
+    /// Relative tolerance (adaptive methods). Default 1e-6.
+    #[serde(default = "default_rtol")]
+    pub rtol: f64,
+    /// Absolute tolerance (adaptive methods). Default 1e-8.
+    #[serde(default = "default_atol")]
+    pub atol: f64,
+    /// Largest step (adaptive methods) \[s\]. Default none.
+    #[serde(default)]
+    pub max_step: Option<f64>,
+    /// Most steps per tick (adaptive methods). Default 100000.
+    #[serde(default = "default_max_steps")]
+    pub max_steps: usize,
+    /// Seed of the sensor noise (and of the road if `\[road\]` has none).
+    /// Default 0.
+    #[serde(default)]
+    pub seed: u64,
+}
+
+fn default_step() -> f64 {
+    1e-3
+}
+fn default_rtol() -> f64 {
+    1e-6
+}
+fn default_atol() -> f64 {
+    1e-8
+}
+fn default_max_steps() -> usize {
+    100_000
+}
+
+/// `\[initial\]`.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InitialSection {
+    /// Initial forward speed \[m/s\]; >= 0.
+    pub speed: f64,
+}
+
+/// Kind of hand-wheel profile.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SteerKind {
+    /// No steering.
+    #[default]
+    None,
+    /// Ramp and hold.
+    Ramp,
+    /// Smoothed step.
+    Step,
+    /// Sine.
+    Sine,
+}
+
+/// `\[driver.steer\]`.
+#[derive(Debug, Clone, PartialEq, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SteerSection {
+    /// Profile kind. Default `none`.
+    #[serde(default)]
+    pub kind: SteerKind,
+    /// Hand-wheel amplitude \[deg, left positive\].
+    pub amplitude_deg: Option<f64>,
+    /// Start time \[s\]. Default 0.
+    pub start: Option<f64>,
+    /// Ramp duration \[s\] (ramp).
+    pub duration: Option<f64>,
+    /// Transition time \[s\] (step). Default 0.05.
+    pub transition: Option<f64>,
+    /// Frequency \[Hz\] (sine).
+    pub frequency: Option<f64>,
+}
+
+/// `\[driver\]`.
+#[derive(Debug, Clone, PartialEq, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DriverSection {
+    /// The hand-wheel angle profile.
+    #[serde(default)]
+    pub steer: SteerSection,
+}
+
+/// Kind of road.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum RoadKind {
+    /// Flat.
+    #[default]
+    Smooth,
+    /// Random ISO 8608 profile.
+    Random,
+}
+
+/// `\[road\]`; the optional values default as in [`RandomRoadParams`].
+#[derive(Debug, Clone, PartialEq, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RoadSection {
+    /// Kind. Default `smooth`.
+    #[serde(default)]
+    pub kind: RoadKind,
+    /// Seed of the profile. Default `sim.seed`.
+    pub seed: Option<u64>,
+    /// ISO 8608 class, "A" to "H".
+    pub iso_class: Option<IsoClass>,
+    /// Gd(n0) \[m^3\].
+    pub gd0: Option<f64>,
+    /// RMS road velocity \[m/s\] at `initial.speed`.
+    pub rms_velocity: Option<f64>,
+    /// Target RMS vertical acceleration of the cg \[m/s^2\] over the run:
+    /// the road level is calibrated against the vehicle by pilot runs of
+    /// the same scenario (see
+    /// [`crate::vehicle_plant::simulation_from_scenario`]).
+    pub rms_cg_acceleration: Option<f64>,
+    /// PSD waviness \[-\].
+    pub waviness: Option<f64>,
+    /// Lowest spatial frequency \[cycles/m\].
+    pub n_min: Option<f64>,
+    /// Highest spatial frequency \[cycles/m\].
+    pub n_max: Option<f64>,
+    /// Number of sinusoids.
+    pub components: Option<usize>,
+    /// Left-right correlation \[-\].
+    pub correlation: Option<f64>,
+    /// Slope table spacing \[m\].
+    pub grid_spacing: Option<f64>,
+}
+
+/// Suspension control mode.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SuspensionMode {
+    /// No actuator force.
+    #[default]
+    Passive,
+    /// Skyhook damping.
+    Skyhook,
+}
+
+/// Yaw control mode.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum YawMode {
+    /// No yaw control.
+    #[default]
+    None,
+    /// PI through the steering motor.
+    Steer,
+    /// PI through differential braking.
+    Brake,
+}
+
+/// `\[control\]`.
+#[derive(Debug, Clone, PartialEq, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ControlSection {
+    /// Suspension mode. Default `passive`.
+    #[serde(default)]
+    pub suspension: SuspensionMode,
+    /// Yaw mode. Default `none`.
+    #[serde(default)]
+    pub yaw: YawMode,
+    /// `\[control.skyhook\]`.
+    #[serde(default)]
+    pub skyhook: SkyhookParams,
+    /// `\[control.steer\]`.
+    #[serde(default)]
+    pub steer: SteerYawParams,
+    /// `\[control.brake\]`.
+    #[serde(default)]
+    pub brake: BrakeYawParams,
+}
+
+/// `\[output\]`.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutputSection {
+    /// Row interval \[s\]. Default 0.01.
+    #[serde(default = "default_interval")]
+    pub interval: f64,
+    /// Extra columns after the standard ones.
+    #[serde(default)]
+    pub columns: Vec<String>,
+}
+
+fn default_interval() -> f64 {
+    0.01
+}
+
+impl Default for OutputSection {
+    fn default() -> Self {
+        Self {
+            interval: default_interval(),
+            columns: Vec::new(),
+        }
+    }
+}
+
+/// A parsed, validated scenario.
+///
+/// ```
+/// use bondsim_drive::scenario::Scenario;
+/// let sc = Scenario::parse_str(
+///     "[sim]\nduration = 2.0\n[initial]\nspeed = 12.5\n",
+///     "inline.toml",
+/// ).unwrap();
+/// assert_eq!(sc.sim.duration, 2.0);
+/// let err = Scenario::parse_str("[sim]\nduration = -1\n[initial]\nspeed = 1\n", "bad.toml")
+///     .unwrap_err();
+/// assert_eq!(err.key(), Some("sim.duration"));
+/// assert!(err.to_string().starts_with("bad.toml"));
+/// ```
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    /// `\[sim\]`.
+    pub sim: SimSection,
+    /// `\[initial\]`.
+    pub initial: InitialSection,
+    /// `\[driver\]`.
+    #[serde(default)]
+    pub driver: DriverSection,
+    /// `\[road\]`.
+    #[serde(default)]
+    pub road: RoadSection,
+    /// `\[control\]`.
+    #[serde(default)]
+    pub control: ControlSection,
+    /// `\[sensors.<output name>\]`.
+    #[serde(default)]
+    pub sensors: BTreeMap<String, SensorConfig>,
+    /// `\[vehicle\]`, left to the vehicle crate.
+    #[serde(default)]
+    pub vehicle: toml::Table,
+    /// `\[output\]`.
+    #[serde(default)]
+    pub output: OutputSection,
+    /// The file it was read from, if any.
+    #[serde(skip)]
+    pub source: Option<PathBuf>,
+}
+
+/// Everything [`crate::closed_loop::from_parts`] needs besides the
+/// plant and its initial state.
+pub struct ScenarioParts {
+    /// Run settings.
+    pub config: SimConfig,
+    /// The vehicle's dimensions the parts were built for.
+    pub geometry: VehicleGeometry,
+    /// The controllers selected in `\[control\]`.
+    pub controllers: Vec<Box<dyn Controller>>,
+    /// Sensor settings.
+    pub sensors: SensorSuite,
+    /// The road.
+    pub road: Road,
+    /// The driver's hand-wheel profile.
+    pub driver: SteerProfile,
+    /// `\[initial\] speed` \[m/s\], for the plant's initial state.
+    pub initial_speed: f64,
+}
+
+impl std::fmt::Debug for ScenarioParts {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ScenarioParts")
+            .field("config", &self.config)
+            .field(
+                "controllers",
+                &self
+                    .controllers
+                    .iter()
+                    .map(|c| c.name().to_string())
+                    .collect::<Vec<_>>(),
+            )
+            .field("sensors", &self.sensors)
+            .field("driver", &self.driver)
+            .field("initial_speed", &self.initial_speed)
+            .finish_non_exhaustive()
+    }
+}
+
+struct Ctx<'a> {
+    file: &'a str,
+}
+
+impl Ctx<'_> {
+    fn invalid(&self, key: &str, expected: &str, found: impl ToString) -> ScenarioError {
+        ScenarioError::Invalid {
+            file: self.file.to_string(),
+            key: key.to_string(),
+            expected: expected.to_string(),
+            found: found.to_string(),
+        }
+    }
+
+    fn param(&self, prefix: &str, e: ParamError) -> ScenarioError {
+        let e = e.prefixed(prefix);
+        self.invalid(&e.key, e.expected, e.found)
+    }
+
+    fn positive(&self, key: &str, v: f64) -> Result<f64, ScenarioError> {
+        if v.is_finite() && v > 0.0 {
+            Ok(v)
+        } else {
+            Err(self.invalid(key, "a finite number > 0", v))
+        }
+    }
+
+    fn unused(&self, key: &str, present: bool, kind: &str) -> Result<(), ScenarioError> {
+        if present {
+            Err(self.invalid(key, &format!("no such key for {kind}"), "a value"))
+        } else {
+            Ok(())
+        }
+    }
+
+    fn required(&self, key: &str, v: Option<f64>, kind: &str) -> Result<f64, ScenarioError> {
+        v.ok_or_else(|| self.invalid(key, &format!("a value (required for {kind})"), "nothing"))
+    }
+}
+
+impl Scenario {
+    /// Parses and validates TOML `text`; `file` names it in errors.
+    pub fn parse_str(text: &str, file: &str) -> Result<Self, ScenarioError> {
+        let sc: Scenario = toml::from_str(text).map_err(|e| ScenarioError::Parse {
+            file: file.to_string(),
+            message: e.to_string().trim_end().to_string(),
+        })?;
+        sc.validate_as(file)?;
+        Ok(sc)
+    }
+
+    /// Reads, parses and validates a scenario file.
+    pub fn from_file(path: &Path) -> Result<Self, ScenarioError> {
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Io {
+            file: file.clone(),
+            source,
+        })?;
+        let mut sc = Self::parse_str(&text, &file)?;
+        sc.source = Some(path.to_path_buf());
+        Ok(sc)
+    }
+
+    /// The file name used in error messages.
+    fn label(&self) -> String {
+        self.source
+            .as_ref()
+            .map_or_else(|| "<scenario>".to_string(), |p| p.display().to_string())
+    }
+
+    /// A path given relative to the scenario file (as `\[vehicle\] file` may
+    /// be), resolved against the file's directory.
+    pub fn resolve(&self, relative: &str) -> PathBuf {
+        let p = Path::new(relative);
+        match (&self.source, p.is_absolute()) {
+            (Some(src), false) => src.parent().unwrap_or(Path::new("")).join(p),
+            _ => p.to_path_buf(),
+        }
+    }
+
+    /// The control tick \[s\]: `sim.tick`, or `sim.step` when unset.
+    pub fn tick(&self) -> f64 {
+        self.sim.tick.unwrap_or(self.sim.step)
+    }
+
+    /// Checks every value; `parse_str` and `from_file` call it.
+    pub fn validate(&self) -> Result<(), ScenarioError> {
+        self.validate_as(&self.label())
+    }
+
+    fn validate_as(&self, file: &str) -> Result<(), ScenarioError> {
+        let cx = Ctx { file };
+        self.settings(&cx)?;
+        self.steer_profile(&cx)?;
+        self.road_params(&cx)?;
+        self.check_controls(&cx)?;
+        let tick = self.tick();
+        for (name, cfg) in &self.sensors {
+            cfg.validate(tick)
+                .map_err(|e| cx.param(&format!("sensors.{name}"), e))?;
+        }
+        let iv = cx.positive("output.interval", self.output.interval)?;
+        if integer_ratio(iv, tick).is_none() {
+            return Err(cx.invalid("output.interval", "a whole multiple of the tick", iv));
+        }
+        Ok(())
+    }
+
+    fn settings(&self, cx: &Ctx) -> Result<(f64, f64, IntegratorSettings), ScenarioError> {
+        let s = &self.sim;
+        let duration = cx.positive("sim.duration", s.duration)?;
+        let step = cx.positive("sim.step", s.step)?;
+        if step > duration {
+            return Err(cx.invalid("sim.step", "a step no longer than sim.duration", step));
+        }
+        let tick = cx.positive("sim.tick", self.tick())?;
+        if tick > duration {
+            return Err(cx.invalid("sim.tick", "a tick no longer than sim.duration", tick));
+        }
+        let settings = IntegratorSettings {
+            kind: s.integrator,
+            step,
+            rtol: s.rtol,
+            atol: s.atol,
+            max_step: s.max_step.unwrap_or(f64::INFINITY),
+            max_steps: s.max_steps,
+        };
+        settings.validate().map_err(|e| cx.param("sim", e.into()))?;
+        let v = self.initial.speed;
+        if !(v.is_finite() && v >= 0.0) {
+            return Err(cx.invalid("initial.speed", "a finite speed >= 0 m/s", v));
+        }
+        Ok((duration, tick, settings))
+    }
+
+    fn steer_profile(&self, cx: &Ctx) -> Result<SteerProfile, ScenarioError> {
+        let st = &self.driver.steer;
+        let key = |k: &str| format!("driver.steer.{k}");
+        let deg = |v: f64| v.to_radians();
+        let wrap = |r: Result<SteerProfile, ParamError>| r.map_err(|e| cx.param("driver.steer", e));
+        match st.kind {
+            SteerKind::None => {
+                for (k, present) in [
+                    ("amplitude_deg", st.amplitude_deg.is_some()),
+                    ("start", st.start.is_some()),
+                    ("duration", st.duration.is_some()),
+                    ("transition", st.transition.is_some()),
+                    ("frequency", st.frequency.is_some()),
+                ] {
+                    cx.unused(&key(k), present, "kind = \"none\"")?;
+                }
+                Ok(SteerProfile::none())
+            }
+            SteerKind::Ramp => {
+                cx.unused(
+                    &key("transition"),
+                    st.transition.is_some(),
+                    "kind = \"ramp\"",
+                )?;
+                cx.unused(&key("frequency"), st.frequency.is_some(), "kind = \"ramp\"")?;
+                let a = cx.required(&key("amplitude_deg"), st.amplitude_deg, "kind = \"ramp\"")?;
+                let d = cx.required(&key("duration"), st.duration, "kind = \"ramp\"")?;
+                wrap(SteerProfile::ramp(deg(a), st.start.unwrap_or(0.0), d))
+            }
+            SteerKind::Step => {
+                cx.unused(&key("duration"), st.duration.is_some(), "kind = \"step\"")?;
+                cx.unused(&key("frequency"), st.frequency.is_some(), "kind = \"step\"")?;
+                let a = cx.required(&key("amplitude_deg"), st.amplitude_deg, "kind = \"step\"")?;
+                wrap(SteerProfile::step(
+                    deg(a),
+                    st.start.unwrap_or(0.0),
+                    st.transition.unwrap_or(DEFAULT_STEP_TRANSITION),
+                ))
+            }
+            SteerKind::Sine => {
+                cx.unused(&key("duration"), st.duration.is_some(), "kind = \"sine\"")?;
+                cx.unused(
+                    &key("transition"),
+                    st.transition.is_some(),
+                    "kind = \"sine\"",
+                )?;
+                let a = cx.required(&key("amplitude_deg"), st.amplitude_deg, "kind = \"sine\"")?;
+                let f = cx.required(&key("frequency"), st.frequency, "kind = \"sine\"")?;
+                wrap(SteerProfile::sine(deg(a), f, st.start.unwrap_or(0.0)))
+            }
+        }
+        .map_err(|e| match e {
+            // ParamError keys are the constructor's argument names; map
+            // `amplitude` back to the file's `amplitude_deg`.
+            ScenarioError::Invalid {
+                file,
+                key,
+                expected,
+                found,
+            } if key == "driver.steer.amplitude" => ScenarioError::Invalid {
+                file,
+                key: "driver.steer.amplitude_deg".into(),
+                expected,
+                found,
+            },
+            other => other,
+        })
+    }
+
+    fn road_params(&self, cx: &Ctx) -> Result<Option<RandomRoadParams>, ScenarioError> {
+        let r = &self.road;
+        let key = |k: &str| format!("road.{k}");
+        let fields = [
+            ("seed", r.seed.is_some()),
+            ("iso_class", r.iso_class.is_some()),
+            ("gd0", r.gd0.is_some()),
+            ("rms_velocity", r.rms_velocity.is_some()),
+            ("rms_cg_acceleration", r.rms_cg_acceleration.is_some()),
+            ("waviness", r.waviness.is_some()),
+            ("n_min", r.n_min.is_some()),
+            ("n_max", r.n_max.is_some()),
+            ("components", r.components.is_some()),
+            ("correlation", r.correlation.is_some()),
+            ("grid_spacing", r.grid_spacing.is_some()),
+        ];
+        if r.kind == RoadKind::Smooth {
+            for (k, present) in fields {
+                cx.unused(&key(k), present, "kind = \"smooth\"")?;
+            }
+            return Ok(None);
+        }
+        let given = [
+            r.iso_class.is_some(),
+            r.gd0.is_some(),
+            r.rms_velocity.is_some(),
+            r.rms_cg_acceleration.is_some(),
+        ]
+        .iter()
+        .filter(|b| **b)
+        .count();
+        if given > 1 {
+            return Err(cx.invalid(
+                "road",
+                "at most one of iso_class, gd0, rms_velocity, rms_cg_acceleration",
+                format!("{given} of them"),
+            ));
+        }
+        // The level itself is calibrated against the plant at build time
+        // (vehicle_plant::calibrate_road); here only the value is checked.
+        if let Some(a) = r
+            .rms_cg_acceleration
+            .filter(|a| !(a.is_finite() && *a > 0.0))
+        {
+            return Err(cx.invalid(
+                "road.rms_cg_acceleration",
+                "a finite number > 0, in m/s^2",
+                a,
+            ));
+        }
+        let d = RandomRoadParams::default();
+        let roughness = if let Some(c) = r.iso_class {
+            Roughness::Iso(c)
+        } else if let Some(g) = r.gd0 {
+            Roughness::Gd0(g)
+        } else if let Some(rms) = r.rms_velocity {
+            if self.initial.speed <= 0.0 {
+                return Err(cx.invalid(
+                    "road.rms_velocity",
+                    "initial.speed > 0 (the RMS is defined at that speed)",
+                    self.initial.speed,
+                ));
+            }
+            Roughness::RmsVelocity {
+                rms,
+                speed: self.initial.speed,
+            }
+        } else {
+            d.roughness
+        };
+        let p = RandomRoadParams {
+            seed: r.seed.unwrap_or(self.sim.seed),
+            roughness,
+            waviness: r.waviness.unwrap_or(d.waviness),
+            n_min: r.n_min.unwrap_or(d.n_min),
+            n_max: r.n_max.unwrap_or(d.n_max),
+            components: r.components.unwrap_or(d.components),
+            correlation: r.correlation.unwrap_or(d.correlation),
+            grid_spacing: r.grid_spacing.unwrap_or(d.grid_spacing),
+        };
+        p.validate().map_err(|e| {
+            let e = match e.key.as_str() {
+                "rms_speed" => ParamError {
+                    key: "rms_velocity".into(),
+                    ..e
+                },
+                _ => e,
+            };
+            cx.param("road", e)
+        })?;
+        Ok(Some(p))
+    }
+
+    fn check_controls(&self, cx: &Ctx) -> Result<(), ScenarioError> {
+        let c = &self.control;
+        let tick = self.tick();
+        let period_ok = |prefix: &str, p: f64| {
+            if integer_ratio(p, tick).is_some() {
+                Ok(())
+            } else {
+                Err(cx.invalid(
+                    &format!("{prefix}.period"),
+                    "a whole multiple of the tick",
+                    p,
+                ))
+            }
+        };
+        c.skyhook
+            .validate()
+            .map_err(|e| cx.param("control.skyhook", e))?;
+        c.steer
+            .validate()
+            .map_err(|e| cx.param("control.steer", e))?;
+        c.brake
+            .validate()
+            .map_err(|e| cx.param("control.brake", e))?;
+        period_ok("control.skyhook", c.skyhook.period)?;
+        period_ok("control.steer", c.steer.period)?;
+        period_ok("control.brake", c.brake.period)?;
+        Ok(())
+    }
+
+    /// Builds the run's parts for a vehicle with dimensions `geometry`.
+    pub fn build(&self, geometry: &VehicleGeometry) -> Result<ScenarioParts, ScenarioError> {
+        if let Some(a) = self.road.rms_cg_acceleration {
+            return Err(ScenarioError::Invalid {
+                file: self.label(),
+                key: "road.rms_cg_acceleration".into(),
+                expected: "a plant to calibrate the road against (run the scenario with `bondsim run`, or build it with vehicle_plant::simulation_from_scenario)".into(),
+                found: a.to_string(),
+            });
+        }
+        let label = self.label();
+        let cx = Ctx { file: &label };
+        self.validate_as(&label)?;
+        geometry.validate().map_err(|e| cx.param("vehicle", e))?;
+        let (duration, tick, integrator) = self.settings(&cx)?;
+        let driver = self.steer_profile(&cx)?;
+        let speed = self.initial.speed;
+        let road = match self.road_params(&cx)? {
+            None => Road::smooth(),
+            Some(p) => {
+                let start = -(geometry.rear_axle + 1.0);
+                let end = 1.5 * speed * duration + geometry.front_axle + 10.0;
+                Road::random(&p, start, end).map_err(|e| cx.param("road", e))?
+            }
+        };
+        let reference =
+            NeutralSteer::new(geometry.wheelbase()).map_err(|e| cx.param("vehicle", e))?;
+        let mut controllers: Vec<Box<dyn Controller>> = Vec::new();
+        let c = &self.control;
+        match c.suspension {
+            SuspensionMode::Passive => {
+                controllers.push(Box::new(Passive::new("passive suspension")))
+            }
+            SuspensionMode::Skyhook => controllers.push(Box::new(
+                Skyhook::new(c.skyhook).map_err(|e| cx.param("control.skyhook", e))?,
+            )),
+        }
+        match c.yaw {
+            YawMode::None => {}
+            YawMode::Steer => controllers.push(Box::new(
+                SteerYaw::new(c.steer, reference).map_err(|e| cx.param("control.steer", e))?,
+            )),
+            YawMode::Brake => controllers.push(Box::new(
+                BrakeYaw::new(c.brake, reference).map_err(|e| cx.param("control.brake", e))?,
+            )),
+        }
+        Ok(ScenarioParts {
+            config: SimConfig {
+                duration,
+                tick,
+                integrator,
+                output: standard_output(self.output.interval, &self.output.columns),
+                seed: self.sim.seed,
+            },
+            geometry: *geometry,
+            controllers,
+            sensors: self.sensors.clone(),
+            road,
+            driver,
+            initial_speed: speed,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,268 @@
+//! The bondsim vehicle as a [`Plant`], and the set-up of a complete run from
+//! a scenario file.
+
+use std::path::{Path, PathBuf};
+
+use bondsim_engine::Evaluator;
+use bondsim_vehicle::params::VehicleParams;
+use bondsim_vehicle::{Vehicle, VehicleError};
+use thiserror::Error;
+
+use bondsim_sim::plant::Plant;
+use bondsim_sim::runner::{SimError, Simulation};
+
+use crate::closed_loop::from_parts;
+use crate::geometry::VehicleGeometry;
+use crate::scenario::{Scenario, ScenarioError};
+
+/// The Margolis-Shim vehicle model (compiled from its bond graph) behind the
+/// [`Plant`] interface.
+///
+/// ```
+/// use bondsim_sim::plant::Plant;
+/// use bondsim_drive::vehicle_plant::VehiclePlant;
+/// use bondsim_vehicle::{Vehicle, params::VehicleParams};
+/// let plant = VehiclePlant::new(Vehicle::new(VehicleParams::default()).unwrap());
+/// assert!(plant.input_names().iter().any(|n| n == "steer_motor_current"));
+/// assert_eq!(plant.initial_state(12.5).len(), plant.state_names().len());
+/// ```
+pub struct VehiclePlant {
+    vehicle: Vehicle,
+    evaluator: Evaluator,
+    states: Vec<String>,
+    inputs: Vec<String>,
+    outputs: Vec<String>,
+}
+
+impl VehiclePlant {
+    /// Wraps a built vehicle.
+    pub fn new(vehicle: Vehicle) -> Self {
+        let model = vehicle.model();
+        let states = model.state_names();
+        let inputs = model.inputs().iter().map(|s| s.name.clone()).collect();
+        let outputs = model.outputs().iter().map(|s| s.name.clone()).collect();
+        let evaluator = model.evaluator();
+        VehiclePlant {
+            vehicle,
+            evaluator,
+            states,
+            inputs,
+            outputs,
+        }
+    }
+
+    /// The vehicle.
+    pub fn vehicle(&self) -> &Vehicle {
+        &self.vehicle
+    }
+
+    /// The dimensions the simulation layer needs, from the vehicle's
+    /// parameters.
+    pub fn geometry(&self) -> VehicleGeometry {
+        let p = self.vehicle.params();
+        VehicleGeometry {
+            front_axle: p.body.cg_to_front_axle,
+            rear_axle: p.body.cg_to_rear_axle,
+            steering_ratio: p.steering.gear_ratio,
+        }
+    }
+
+    /// Static equilibrium driving straight at `speed` m/s.
+    pub fn initial_state(&self, speed: f64) -> Vec<f64> {
+        self.vehicle.static_state(speed)
+    }
+}
+
+impl Plant for VehiclePlant {
+    fn state_names(&self) -> &[String] {
+        &self.states
+    }
+    fn input_names(&self) -> &[String] {
+        &self.inputs
+    }
+    fn output_names(&self) -> &[String] {
+        &self.outputs
+    }
+    #[inline]
+    fn derivatives(&mut self, t: f64, x: &[f64], u: &[f64], dx: &mut [f64]) {
+        self.evaluator.derivatives(t, x, u, dx);
+    }
+    #[inline]
+    fn outputs(&mut self, t: f64, x: &[f64], u: &[f64], y: &mut [f64]) {
+        self.evaluator.outputs(t, x, u, y);
+    }
+}
+
+/// Why a scenario could not be turned into a run.
+#[derive(Debug, Error)]
+pub enum RunSetupError {
+    /// The scenario file is invalid.
+    #[error(transparent)]
+    Scenario(#[from] ScenarioError),
+    /// The `[vehicle]` section or the vehicle file it names is invalid.
+    #[error("{file}: [vehicle]: {message}")]
+    Vehicle {
+        /// The scenario (or vehicle) file.
+        file: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// The vehicle parameters are invalid.
+    #[error(transparent)]
+    VehicleModel(#[from] VehicleError),
+    /// The closed loop could not be wired.
+    #[error(transparent)]
+    Sim(#[from] SimError),
+}
+
+/// Recursively overlays `over` onto `base` (tables merge, values replace).
+fn merge(base: &mut toml::Table, over: &toml::Table) {
+    for (k, v) in over {
+        match (base.get_mut(k), v) {
+            (Some(toml::Value::Table(b)), toml::Value::Table(o)) => merge(b, o),
+            _ => {
+                base.insert(k.clone(), v.clone());
+            }
+        }
+    }
+}
+
+/// The vehicle parameters a scenario asks for: Table 1, overlaid with the
+/// file named by `[vehicle] file` (relative to the scenario), overlaid with
+/// the other keys of `[vehicle]` (same layout as `vehicle/default.toml`,
+/// e.g. `[vehicle.tyre] model = "pacejka"`).
+pub fn vehicle_params(scenario: &Scenario) -> Result<VehicleParams, RunSetupError> {
+    let scenario_file = scenario
+        .source
+        .as_ref()
+        .map(|p| p.display().to_string())
+        .unwrap_or_else(|| "<scenario>".to_string());
+    let mut table = toml::Table::new();
+    let mut origin = format!("{scenario_file} [vehicle]");
+    let mut overrides = scenario.vehicle.clone();
+    if let Some(file) = overrides.remove("file") {
+        let toml::Value::String(rel) = file else {
+            return Err(RunSetupError::Vehicle {
+                file: scenario_file,
+                message: "`vehicle.file` must be a string (a path to a vehicle TOML file)".into(),
+            });
+        };
+        let path: PathBuf = scenario.resolve(&rel);
+        let text = std::fs::read_to_string(&path).map_err(|e| RunSetupError::Vehicle {
+            file: scenario_file.clone(),
+            message: format!("cannot read vehicle file {}: {e}", path.display()),
+        })?;
+        // Parse the file on its own first so its errors name it and its lines.
+        VehicleParams::from_toml_str(&text, &path.display().to_string()).map_err(|e| {
+            RunSetupError::Vehicle {
+                file: scenario_file.clone(),
+                message: e.to_string(),
+            }
+        })?;
+        table = text
+            .parse::<toml::Table>()
+            .map_err(|e| RunSetupError::Vehicle {
+                file: path.display().to_string(),
+                message: e.to_string(),
+            })?;
+        origin = format!("{} overlaid with {scenario_file} [vehicle]", path.display());
+    }
+    merge(&mut table, &overrides);
+    let text = toml::to_string(&table).map_err(|e| RunSetupError::Vehicle {
+        file: scenario_file.clone(),
+        message: e.to_string(),
+    })?;
+    VehicleParams::from_toml_str(&text, &origin).map_err(|e| RunSetupError::Vehicle {
+        file: scenario_file,
+        message: e.to_string(),
+    })
+}
+
+/// The road level Gd(n0) \[m^3\] that gives the scenario's
+/// `road.rms_cg_acceleration` (RMS of the output `az` about its mean over
+/// t >= 1 s), found by pilot runs of the same scenario: the vertical
+/// response is nearly linear in the road amplitude, so the PSD level scales
+/// with the square of the acceleration ratio; three corrections from ISO
+/// class C. Returns the level and the RMS the last pilot run measured at it.
+pub fn calibrate_road(scenario: &Scenario, target: f64) -> Result<(f64, f64), RunSetupError> {
+    let file = scenario
+        .source
+        .as_ref()
+        .map(|p| p.display().to_string())
+        .unwrap_or_else(|| "<scenario>".to_string());
+    let invalid = |expected: &str, found: String| {
+        RunSetupError::Scenario(ScenarioError::Invalid {
+            file: file.clone(),
+            key: "road.rms_cg_acceleration".into(),
+            expected: expected.into(),
+            found,
+        })
+    };
+    if !(target.is_finite() && target > 0.0) {
+        return Err(invalid("a finite number > 0, in m/s^2", target.to_string()));
+    }
+    let mut pilot = scenario.clone();
+    pilot.road.rms_cg_acceleration = None;
+    if !pilot.output.columns.iter().any(|c| c == "az") {
+        pilot.output.columns.push("az".to_string());
+    }
+    let mut gd0 = crate::road::IsoClass::C.gd0();
+    let mut measured = f64::NAN;
+    for pass in 0..4 {
+        pilot.road.gd0 = Some(gd0);
+        let trace = simulation_from_scenario(&pilot)?.run(|_| {})?;
+        let (Some(t), Some(az)) = (trace.column("t"), trace.column("az")) else {
+            return Err(invalid("a vehicle with an output `az`", "none".into()));
+        };
+        let tail: Vec<f64> = t
+            .iter()
+            .zip(&az)
+            .filter(|(t, _)| **t >= 1.0)
+            .map(|(_, a)| *a)
+            .collect();
+        if tail.len() < 2 {
+            return Err(invalid(
+                "sim.duration > 1 s (the RMS is taken over t >= 1 s)",
+                scenario.sim.duration.to_string(),
+            ));
+        }
+        let mean = tail.iter().sum::<f64>() / tail.len() as f64;
+        measured =
+            (tail.iter().map(|a| (a - mean).powi(2)).sum::<f64>() / tail.len() as f64).sqrt();
+        if !(measured.is_finite() && measured > 0.0) {
+            return Err(invalid(
+                "a road that moves the body (road.kind = \"random\")",
+                format!("RMS {measured} m/s^2 at Gd(n0) = {gd0} m^3"),
+            ));
+        }
+        if pass < 3 {
+            gd0 *= (target / measured).powi(2);
+        }
+    }
+    Ok((gd0, measured))
+}
+
+/// Everything a run needs, built from a scenario: the closed loop over the
+/// vehicle, ready to [`run`](Simulation::run). A road given by
+/// `rms_cg_acceleration` is calibrated first ([`calibrate_road`]).
+pub fn simulation_from_scenario(
+    scenario: &Scenario,
+) -> Result<Simulation<VehiclePlant>, RunSetupError> {
+    if let Some(target) = scenario.road.rms_cg_acceleration {
+        let (gd0, _) = calibrate_road(scenario, target)?;
+        let mut s = scenario.clone();
+        s.road.rms_cg_acceleration = None;
+        s.road.gd0 = Some(gd0);
+        return simulation_from_scenario(&s);
+    }
+    let params = vehicle_params(scenario)?;
+    let plant = VehiclePlant::new(Vehicle::new(params)?);
+    let parts = scenario.build(&plant.geometry())?;
+    let x0 = plant.initial_state(parts.initial_speed);
+    Ok(from_parts(plant, x0, parts)?)
+}
+
+/// [`simulation_from_scenario`] for a scenario file.
+pub fn simulation_from_file(path: &Path) -> Result<Simulation<VehiclePlant>, RunSetupError> {
+    simulation_from_scenario(&Scenario::from_file(path)?)
+}
