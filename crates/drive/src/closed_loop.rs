@@ -26,8 +26,10 @@ use bondsim_sim::runner::{OutputSpec, SensorSuite, SimConfig, SimError, Simulati
 use crate::controller::NeutralSteer;
 use crate::driver::SteerProfile;
 use crate::geometry::VehicleGeometry;
+use crate::path_follower::PathFollower;
 use crate::road::{Road, Track};
 use crate::scenario::ScenarioParts;
+use crate::speed::Longitudinal;
 
 /// The columns every vehicle trace has, in this order (unless replaced
 /// with [`OutputSpec::columns`]).
@@ -80,6 +82,15 @@ pub fn standard_output(interval: f64, extra: &[String]) -> OutputSpec {
 
 /// The driver as a [`Feed`]: drives `handwheel_rate`, offers
 /// `handwheel_angle`, `handwheel_rate`, `driver_delta` and `yaw_rate_ref`.
+///
+/// Besides the open-loop [`SteerProfile`] the driver may steer in closed
+/// loop ([`DriverFeed::with_path_follower`]: the law's hand-wheel rate is
+/// computed from the true outputs at each tick, held until the next, and
+/// added to the profile's) and work the pedals
+/// ([`DriverFeed::with_speed`]: drives `drive_torque_<i>`). The hand-wheel
+/// angle it offers is the profile's plus the exact integral of the held
+/// closed-loop rate, so `driver_delta` and `yaw_rate_ref` (the paper's
+/// controllers' reference) follow what the driver actually steers.
 #[derive(Debug, Clone)]
 pub struct DriverFeed {
     profile: SteerProfile,
@@ -87,6 +98,12 @@ pub struct DriverFeed {
     reference: NeutralSteer,
     rate_in: usize,
     speed_out: usize,
+    follower: Option<PathFollower>,
+    speed: Option<Longitudinal>,
+    /// Closed-loop hand-wheel rate held over the tick \[rad/s\].
+    held_rate: f64,
+    /// Integral of `held_rate` up to the last tick \[rad\].
+    offset: f64,
 }
 
 /// The signals [`DriverFeed`] offers, in order.
@@ -107,12 +124,35 @@ impl DriverFeed {
             reference: NeutralSteer::new(geometry.wheelbase())?,
             rate_in: 0,
             speed_out: 0,
+            follower: None,
+            speed: None,
+            held_rate: 0.0,
+            offset: 0.0,
         })
+    }
+
+    /// Adds closed-loop steering along a path.
+    #[must_use]
+    pub fn with_path_follower(mut self, follower: PathFollower) -> Self {
+        self.follower = Some(follower);
+        self
+    }
+
+    /// Adds the speed hold / throttle release / brake pedal.
+    #[must_use]
+    pub fn with_speed(mut self, speed: Longitudinal) -> Self {
+        self.speed = Some(speed);
+        self
     }
 
     /// The hand-wheel profile.
     pub fn profile(&self) -> &SteerProfile {
         &self.profile
+    }
+
+    /// The path follower, if any.
+    pub fn path_follower(&self) -> Option<&PathFollower> {
+        self.follower.as_ref()
     }
 }
 
@@ -124,12 +164,54 @@ impl Feed for DriverFeed {
     fn bind(&mut self, plant: PlantSignals<'_>) -> Result<Vec<usize>, SetupError> {
         self.rate_in = index_of(plant.inputs, "handwheel_rate", SignalKind::Input, "driver")?;
         self.speed_out = index_of(plant.outputs, "u", SignalKind::Output, "driver")?;
-        Ok(vec![self.rate_in])
+        let mut claimed = vec![self.rate_in];
+        if let Some(f) = self.follower.as_mut() {
+            f.bind(plant.outputs)?;
+        }
+        if let Some(s) = self.speed.as_mut() {
+            claimed.extend(s.bind(plant.inputs, plant.outputs)?);
+        }
+        Ok(claimed)
     }
 
     #[inline]
     fn write_inputs(&self, t: f64, piece: f64, u: &mut [f64]) {
-        u[self.rate_in] = self.profile.eval(t, piece).1;
+        let rate = self.profile.eval(t, piece).1;
+        u[self.rate_in] = if self.follower.is_some() {
+            rate + self.held_rate
+        } else {
+            rate
+        };
+        if let Some(s) = &self.speed {
+            s.write_inputs(u);
+        }
+    }
+
+    fn observe(&mut self, t: f64, y: &[f64]) {
+        if let Some(f) = self.follower.as_mut() {
+            let theta = self.profile.angle(t) + self.offset;
+            self.held_rate = f.update(t, y, theta);
+        }
+        if let Some(s) = self.speed.as_mut() {
+            s.update(t, y);
+        }
+    }
+
+    fn advance(&mut self, t0: f64, t1: f64) {
+        if self.follower.is_some() {
+            self.offset += self.held_rate * (t1 - t0);
+        }
+    }
+
+    fn reset(&mut self) {
+        self.held_rate = 0.0;
+        self.offset = 0.0;
+        if let Some(f) = self.follower.as_mut() {
+            f.reset();
+        }
+        if let Some(s) = self.speed.as_mut() {
+            s.reset();
+        }
     }
 
     fn breakpoints(&self) -> &[f64] {
@@ -141,7 +223,11 @@ impl Feed for DriverFeed {
     }
 
     fn write_signals(&self, t: f64, y: &[f64], out: &mut [f64]) {
-        let (angle, rate) = self.profile.eval(t, t);
+        let (mut angle, mut rate) = self.profile.eval(t, t);
+        if self.follower.is_some() {
+            angle += self.offset;
+            rate += self.held_rate;
+        }
         let delta = self.ratio * angle;
         out[0] = angle;
         out[1] = rate;
@@ -288,6 +374,24 @@ pub fn simulation<P: Plant>(
         Box::new(DriverFeed::new(driver, &geometry)?),
         Box::new(RoadFeed::new(road, &geometry)?),
     ];
+    Simulation::new(plant, x0, config, controllers, sensors, feeds)
+}
+
+/// [`simulation`] with a driver built beforehand (closed-loop steering,
+/// speed hold): `driver` and a road feed under `geometry`.
+#[allow(clippy::too_many_arguments)]
+pub fn simulation_with_driver<P: Plant>(
+    plant: P,
+    x0: Vec<f64>,
+    config: SimConfig,
+    geometry: VehicleGeometry,
+    controllers: Vec<Box<dyn Controller>>,
+    sensors: SensorSuite,
+    road: Road,
+    driver: DriverFeed,
+) -> Result<Simulation<P>, SimError> {
+    let feeds: Vec<Box<dyn Feed>> =
+        vec![Box::new(driver), Box::new(RoadFeed::new(road, &geometry)?)];
     Simulation::new(plant, x0, config, controllers, sensors, feeds)
 }
 

@@ -21,14 +21,14 @@ use bondsim_sim::error::{ParamError, finite, non_negative, positive};
 /// assert_eq!(p.rate(2.0), 0.0);
 /// assert_eq!(p.breakpoints(), &[0.5, 1.5]);
 /// ```
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct SteerProfile {
     kind: Kind,
-    breakpoints: [f64; 2],
+    breakpoints: [f64; 4],
     n_breakpoints: usize,
 }
 
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 enum Kind {
     None,
     Ramp {
@@ -46,6 +46,41 @@ enum Kind {
         frequency: f64,
         start: f64,
     },
+    SineWithDwell {
+        amplitude: f64,
+        frequency: f64,
+        dwell: f64,
+        start: f64,
+    },
+    Chirp {
+        amplitude: f64,
+        f0: f64,
+        f1: f64,
+        duration: f64,
+        start: f64,
+    },
+    /// Piecewise linear through (times, angles); angle 0 before the first
+    /// time (which has angle 0), the last angle held after the last time.
+    Table {
+        times: std::sync::Arc<[f64]>,
+        angles: std::sync::Arc<[f64]>,
+    },
+}
+
+/// Why a steering table could not be used.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum TableError {
+    /// Fewer than two rows.
+    #[error("a steering table needs at least 2 rows (time, angle), found {0}")]
+    TooFewRows(usize),
+    /// A row is not finite, times do not increase, or the first angle is not 0.
+    #[error("steering table row {row}: {message}")]
+    Row {
+        /// 1-based row.
+        row: usize,
+        /// What is wrong.
+        message: String,
+    },
 }
 
 /// Default transition time of [`SteerProfile::step`] \[s\].
@@ -56,7 +91,7 @@ impl SteerProfile {
     pub fn none() -> Self {
         Self {
             kind: Kind::None,
-            breakpoints: [0.0; 2],
+            breakpoints: [0.0; 4],
             n_breakpoints: 0,
         }
     }
@@ -75,7 +110,7 @@ impl SteerProfile {
                 start,
                 duration,
             },
-            breakpoints: [start, start + duration],
+            breakpoints: [start, start + duration, 0.0, 0.0],
             n_breakpoints: 2,
         })
     }
@@ -96,7 +131,7 @@ impl SteerProfile {
                 start,
                 transition,
             },
-            breakpoints: [start, start + transition],
+            breakpoints: [start, start + transition, 0.0, 0.0],
             n_breakpoints: 2,
         })
     }
@@ -114,14 +149,188 @@ impl SteerProfile {
                 frequency,
                 start,
             },
-            breakpoints: [start, 0.0],
+            breakpoints: [start, 0.0, 0.0, 0.0],
             n_breakpoints: 1,
         })
     }
 
+    /// Slowly increasing steer (FMVSS 126 S7.6): the angle grows at the
+    /// constant `rate` \[rad/s\] (sign = direction) from `start` \[s\] until
+    /// it reaches `max_angle` \[rad\] (> 0, in magnitude), then is held. A
+    /// [`SteerProfile::ramp`] of amplitude `max_angle * sign(rate)` over
+    /// `max_angle / |rate|` seconds.
+    pub fn constant_rate(rate: f64, start: f64, max_angle: f64) -> Result<Self, ParamError> {
+        finite("rate", rate)?;
+        if rate == 0.0 {
+            return Err(ParamError::new("rate", "a non-zero rate, in rad/s", rate));
+        }
+        positive("max_angle", max_angle)?;
+        Self::ramp(max_angle * rate.signum(), start, max_angle / rate.abs())
+    }
+
+    /// Sine with dwell (FMVSS 126 S7.9, UN R140): from `start` \[s\],
+    /// `A sin(2 pi f tau)` for `tau` in \[0, 3/(4f)\] (to the second peak,
+    /// `-A`), held at `-A` for `dwell` \[s\], then `A sin(2 pi f (tau -
+    /// dwell))` to `tau = 1/f + dwell` (completion of steer), zero after.
+    /// `amplitude` `A` \[rad\]: positive = left first. With f = 0.7 Hz and
+    /// a 0.5 s dwell, completion is 1/0.7 + 0.5 = 1.9286 s after `start`.
+    /// Breakpoints at the start, both ends of the dwell and completion.
+    ///
+    /// ```
+    /// use bondsim_drive::driver::SteerProfile;
+    /// let p = SteerProfile::sine_with_dwell(1.0, 0.7, 0.5, 1.0).unwrap();
+    /// assert!((p.completion().unwrap() - (1.0 + 1.0 / 0.7 + 0.5)).abs() < 1e-12);
+    /// assert!((p.angle(1.0 + 0.75 / 0.7 + 0.25) + 1.0).abs() < 1e-12); // in the dwell
+    /// ```
+    pub fn sine_with_dwell(
+        amplitude: f64,
+        frequency: f64,
+        dwell: f64,
+        start: f64,
+    ) -> Result<Self, ParamError> {
+        finite("amplitude", amplitude)?;
+        positive("frequency", frequency)?;
+        non_negative("dwell", dwell)?;
+        non_negative("start", start)?;
+        let q3 = 0.75 / frequency;
+        Ok(Self {
+            kind: Kind::SineWithDwell {
+                amplitude,
+                frequency,
+                dwell,
+                start,
+            },
+            breakpoints: [
+                start,
+                start + q3,
+                start + q3 + dwell,
+                start + 1.0 / frequency + dwell,
+            ],
+            n_breakpoints: 4,
+        })
+    }
+
+    /// A linear sine sweep (ISO 7401 frequency response): `A sin(2 pi (f0
+    /// tau + (f1 - f0) tau^2 / (2 T)))` for `tau = t - start` in \[0, T\],
+    /// the instantaneous frequency rising linearly from `f0` to `f1` \[Hz\]
+    /// (0 <= f0 < f1); after `T` \[s\] the angle is held at its last value.
+    pub fn chirp(
+        amplitude: f64,
+        f0: f64,
+        f1: f64,
+        duration: f64,
+        start: f64,
+    ) -> Result<Self, ParamError> {
+        finite("amplitude", amplitude)?;
+        non_negative("f0", f0)?;
+        positive("f1", f1)?;
+        if f1 <= f0 {
+            return Err(ParamError::new("f1", "a frequency above f0, in Hz", f1));
+        }
+        positive("duration", duration)?;
+        non_negative("start", start)?;
+        Ok(Self {
+            kind: Kind::Chirp {
+                amplitude,
+                f0,
+                f1,
+                duration,
+                start,
+            },
+            breakpoints: [start, start + duration, 0.0, 0.0],
+            n_breakpoints: 2,
+        })
+    }
+
+    /// A table of (time \[s\], angle \[rad\]) rows, interpolated linearly
+    /// (the rate is constant between rows, every row a breakpoint). Times
+    /// must increase strictly from >= 0 and the first angle must be 0 (the
+    /// car starts with the wheel straight); the last angle is held.
+    pub fn table(rows: &[(f64, f64)]) -> Result<Self, TableError> {
+        if rows.len() < 2 {
+            return Err(TableError::TooFewRows(rows.len()));
+        }
+        for (k, &(t, a)) in rows.iter().enumerate() {
+            let bad = |m: String| TableError::Row {
+                row: k + 1,
+                message: m,
+            };
+            if !(t.is_finite() && a.is_finite()) {
+                return Err(bad(format!("time {t} s, angle {a} rad: not finite")));
+            }
+            if k == 0 && (t < 0.0 || a != 0.0) {
+                return Err(bad(format!(
+                    "the first row must be at t >= 0 with angle 0, found ({t}, {a})"
+                )));
+            }
+            if k > 0 && t <= rows[k - 1].0 {
+                return Err(bad(format!(
+                    "time {t} s does not increase (previous {} s)",
+                    rows[k - 1].0
+                )));
+            }
+        }
+        let times: Vec<f64> = rows.iter().map(|r| r.0).collect();
+        let angles: Vec<f64> = rows.iter().map(|r| r.1).collect();
+        Ok(Self {
+            kind: Kind::Table {
+                times: times.into(),
+                angles: angles.into(),
+            },
+            breakpoints: [0.0; 4],
+            n_breakpoints: 0,
+        })
+    }
+
+    /// A table read from CSV text: a header line, then `time_s,angle_deg`
+    /// rows (angles in degrees, as a steering robot's file usually has
+    /// them). `origin` names the file in errors.
+    pub fn table_from_csv(text: &str, origin: &str) -> Result<Self, TableError> {
+        let mut rows = Vec::new();
+        for (k, line) in text.lines().enumerate().skip(1) {
+            let line = line.trim();
+            if line.is_empty() || line.starts_with('#') {
+                continue;
+            }
+            let f: Vec<&str> = line.split(',').map(str::trim).collect();
+            let num = |s: &str| s.parse::<f64>().ok();
+            match (
+                f.len(),
+                f.first().and_then(|s| num(s)),
+                f.get(1).and_then(|s| num(s)),
+            ) {
+                (2, Some(t), Some(a)) => rows.push((t, a.to_radians())),
+                _ => {
+                    return Err(TableError::Row {
+                        row: k + 1,
+                        message: format!(
+                            "{origin}: line {}: expected `time_s,angle_deg`, found `{line}`",
+                            k + 1
+                        ),
+                    });
+                }
+            }
+        }
+        Self::table(&rows).map_err(|e| match e {
+            TableError::Row { row, message } => TableError::Row {
+                row,
+                message: format!("{origin}: {message}"),
+            },
+            other => other,
+        })
+    }
+
+    /// Completion of steer \[s\] of a sine with dwell; `None` for other kinds.
+    pub fn completion(&self) -> Option<f64> {
+        matches!(self.kind, Kind::SineWithDwell { .. }).then(|| self.breakpoints[3])
+    }
+
     /// Times \[s\], ascending, at which the rate is not smooth.
     pub fn breakpoints(&self) -> &[f64] {
-        &self.breakpoints[..self.n_breakpoints]
+        match &self.kind {
+            Kind::Table { times, .. } => times,
+            _ => &self.breakpoints[..self.n_breakpoints],
+        }
     }
 
     /// Hand-wheel angle \[rad\] at `t` \[s\].
@@ -140,6 +349,66 @@ impl SteerProfile {
     /// breakpoint are evaluated with that interval's formula.
     pub fn eval(&self, t: f64, piece_time: f64) -> (f64, f64) {
         match self.kind {
+            Kind::SineWithDwell {
+                amplitude,
+                frequency,
+                dwell,
+                start,
+            } => {
+                let w = std::f64::consts::TAU * frequency;
+                let tau = t - start;
+                let piece = piece_time - start;
+                let q3 = 0.75 / frequency;
+                if piece < 0.0 || piece >= 1.0 / frequency + dwell {
+                    (0.0, 0.0)
+                } else if piece < q3 {
+                    (amplitude * (w * tau).sin(), amplitude * w * (w * tau).cos())
+                } else if piece < q3 + dwell {
+                    (-amplitude, 0.0)
+                } else {
+                    let a = w * (tau - dwell);
+                    (amplitude * a.sin(), amplitude * w * a.cos())
+                }
+            }
+            Kind::Chirp {
+                amplitude,
+                f0,
+                f1,
+                duration,
+                start,
+            } => {
+                let phase = |tau: f64| {
+                    std::f64::consts::TAU * (f0 * tau + 0.5 * (f1 - f0) * tau * tau / duration)
+                };
+                let piece = piece_time - start;
+                if piece < 0.0 {
+                    (0.0, 0.0)
+                } else if piece < duration {
+                    let tau = t - start;
+                    let f = f0 + (f1 - f0) * tau / duration;
+                    (
+                        amplitude * phase(tau).sin(),
+                        amplitude * std::f64::consts::TAU * f * phase(tau).cos(),
+                    )
+                } else {
+                    (amplitude * phase(duration).sin(), 0.0)
+                }
+            }
+            Kind::Table {
+                ref times,
+                ref angles,
+            } => {
+                let n = times.len();
+                if piece_time < times[0] {
+                    (0.0, 0.0)
+                } else if piece_time >= times[n - 1] {
+                    (angles[n - 1], 0.0)
+                } else {
+                    let k = times.partition_point(|&v| v <= piece_time).clamp(1, n - 1);
+                    let r = (angles[k] - angles[k - 1]) / (times[k] - times[k - 1]);
+                    (angles[k - 1] + r * (t - times[k - 1]), r)
+                }
+            }
             Kind::None => (0.0, 0.0),
             Kind::Ramp {
                 amplitude,
@@ -253,6 +522,74 @@ mod tests {
         assert!((p.rate(1.0) - 0.1 * std::f64::consts::PI).abs() < 1e-12);
         assert_eq!(p.breakpoints(), &[1.0]);
         check_derivative(&p);
+    }
+
+    #[test]
+    fn sine_with_dwell_instants_by_hand() {
+        // FMVSS 126 S7.9: 0.7 Hz, 500 ms dwell. Period 1/0.7 = 1.428571 s;
+        // first peak at 1/4 period = 0.357143 s, second (the dwell's
+        // start) at 3/4 period = 1.071429 s, dwell to 1.571429 s,
+        // completion 1.928571 s after the start.
+        let a = 1.5;
+        let p = SteerProfile::sine_with_dwell(a, 0.7, 0.5, 2.0).unwrap();
+        let bp = p.breakpoints();
+        let close = |x: f64, y: f64| (x - y).abs() < 1e-6;
+        assert!(close(bp[0], 2.0) && close(bp[1], 3.071429) && close(bp[2], 3.571429));
+        assert!(close(bp[3], 3.928571), "{bp:?}");
+        assert!(close(p.completion().unwrap() - 2.0, 1.928571));
+        assert!((1.93 - (p.completion().unwrap() - 2.0)).abs() < 0.002);
+        assert!(close(p.angle(2.0 + 0.357143), a));
+        assert!(close(p.angle(2.0 + 1.3), -a));
+        assert_eq!(p.rate(2.0 + 1.3), 0.0);
+        assert!(p.angle(2.0 + 1.928571 + 0.1) == 0.0);
+        // The last quarter period climbs back from -A to 0.
+        assert!(close(
+            p.angle(2.0 + 1.571429 + 0.178571),
+            -a * (0.5f64).sqrt()
+        ));
+        check_derivative(&p);
+        // Right first.
+        let q = SteerProfile::sine_with_dwell(-a, 0.7, 0.5, 2.0).unwrap();
+        assert!(close(q.angle(2.5), -p.angle(2.5)));
+        assert!(SteerProfile::sine_with_dwell(1.0, 0.0, 0.5, 0.0).is_err());
+        assert!(SteerProfile::sine_with_dwell(1.0, 0.7, -0.5, 0.0).is_err());
+        assert_eq!(
+            SteerProfile::ramp(1.0, 0.0, 1.0).unwrap().completion(),
+            None
+        );
+    }
+
+    #[test]
+    fn constant_rate_chirp_and_table() {
+        let r = 13.5f64.to_radians();
+        let p = SteerProfile::constant_rate(-r, 1.0, 4.0).unwrap();
+        assert!((p.angle(3.0) + 2.0 * r).abs() < 1e-12);
+        assert_eq!(p.angle(100.0), -4.0);
+        assert!(SteerProfile::constant_rate(0.0, 0.0, 1.0).is_err());
+        let c = SteerProfile::chirp(0.1, 0.1, 3.0, 10.0, 0.5).unwrap();
+        check_derivative(&c);
+        assert_eq!(c.rate(11.0), 0.0);
+        assert!(SteerProfile::chirp(0.1, 2.0, 1.0, 10.0, 0.0).is_err());
+        let t = SteerProfile::table(&[(0.5, 0.0), (1.0, 0.2), (2.0, -0.2)]).unwrap();
+        assert_eq!(t.breakpoints(), &[0.5, 1.0, 2.0]);
+        assert!((t.angle(1.5) - 0.0).abs() < 1e-12);
+        assert!((t.rate(1.5) + 0.4).abs() < 1e-12);
+        assert_eq!(t.angle(5.0), -0.2);
+        check_derivative(&t);
+        assert_eq!(
+            SteerProfile::table(&[(0.0, 0.0)]),
+            Err(TableError::TooFewRows(1))
+        );
+        assert!(SteerProfile::table(&[(0.0, 0.1), (1.0, 0.0)]).is_err());
+        assert!(SteerProfile::table(&[(0.0, 0.0), (0.0, 1.0)]).is_err());
+        assert!(SteerProfile::table(&[(0.0, 0.0), (1.0, f64::NAN)]).is_err());
+        let csv = "time_s,angle_deg\n0,0\n1,90\n";
+        let c = SteerProfile::table_from_csv(csv, "steer.csv").unwrap();
+        assert!((c.angle(0.5) - 45f64.to_radians()).abs() < 1e-12);
+        let e = SteerProfile::table_from_csv("t,a\n0,0\n1;2\n", "steer.csv").unwrap_err();
+        assert!(e.to_string().contains("steer.csv: line 3"), "{e}");
+        let e = SteerProfile::table_from_csv("t,a\n0,0\n", "steer.csv").unwrap_err();
+        assert_eq!(e, TableError::TooFewRows(1));
     }
 
     #[test]

@@ -9,7 +9,10 @@
 //! | module | concept |
 //! |---|---|
 //! | [`closed_loop`] | the driver and road feeds, [`closed_loop::simulation`], the standard columns |
-//! | [`driver`] | hand-wheel angle profiles with analytic rates and breakpoints |
+//! | [`driver`] | hand-wheel angle profiles with analytic rates and breakpoints (ramp, step, sine, sine with dwell, constant rate, sweep, table) |
+//! | [`speed`] | the driver's feet: speed hold (PI on wheel torque), throttle release, friction brake pedal |
+//! | [`path`] | paths in the ground plane: points, straight, circle, lane changes |
+//! | [`path_follower`] | the closed-loop path-following steering law (Stanley with feed-forward) |
 //! | [`road`] | smooth and random (ISO 8608) roads as road velocities under each wheel |
 //! | [`controller`] | skyhook, yaw PI by steering and by braking, the neutral-steer reference |
 //! | [`scenario`] | TOML scenario files |
@@ -79,8 +82,11 @@ pub mod controller;
 pub mod driver;
 pub mod geometry;
 pub mod metrics;
+pub mod path;
+pub mod path_follower;
 pub mod road;
 pub mod scenario;
+pub mod speed;
 pub mod test_plant;
 pub mod vehicle_plant;
 

@@ -67,6 +67,17 @@ impl VehiclePlant {
         }
     }
 
+    /// The linear bicycle model's understeer gradient `K = m / l (b / C_f
+    /// - a / C_r)` \[rad per m/s^2 of lateral acceleration, at the road
+    /// wheels\] from the vehicle's parameters (cornering stiffness per
+    /// axle `C`, both axles alike in Table 1): the steady-state road-wheel
+    /// angle is `delta = l / R + K a_y`. Positive = understeer.
+    pub fn understeer_gradient(&self) -> f64 {
+        let p = self.vehicle.params();
+        let c = p.tyre.cornering_stiffness_per_axle;
+        p.body.mass / p.wheelbase() * (p.body.cg_to_rear_axle / c - p.body.cg_to_front_axle / c)
+    }
+
     /// Static equilibrium driving straight at `speed` m/s.
     pub fn initial_state(&self, speed: f64) -> Vec<f64> {
         self.vehicle.static_state(speed)

@@ -210,7 +210,7 @@ fn driver_breakpoints_off_the_tick_grid_are_not_stepped_across() {
         vec![],
         SensorSuite::new(),
         Road::smooth(),
-        driver,
+        driver.clone(),
     )
     .unwrap();
     let tr = sim.run(|_| {}).unwrap();
