@@ -1,0 +1,128 @@
+//! Axes of a sweep: which scenario key varies, and over what.
+
+use std::fmt;
+
+use crate::distribution::Distribution;
+
+/// One value an axis gives to a run, typed as TOML types it.
+#[derive(Debug, Clone, PartialEq)]
+pub enum AxisValue {
+    /// A floating-point number.
+    Float(f64),
+    /// An integer (seeds, counts).
+    Int(i64),
+    /// A string (e.g. `control.yaw = "brake"`, `road.iso_class = "D"`).
+    Text(String),
+    /// A boolean.
+    Bool(bool),
+}
+
+impl AxisValue {
+    /// The value as TOML.
+    pub fn to_toml(&self) -> toml::Value {
+        match self {
+            Self::Float(v) => toml::Value::Float(*v),
+            Self::Int(v) => toml::Value::Integer(*v),
+            Self::Text(v) => toml::Value::String(v.clone()),
+            Self::Bool(v) => toml::Value::Boolean(*v),
+        }
+    }
+
+    /// A TOML scalar as an axis value; `None` for tables, arrays, dates.
+    pub fn from_toml(v: &toml::Value) -> Option<Self> {
+        match v {
+            toml::Value::Float(f) => Some(Self::Float(*f)),
+            toml::Value::Integer(i) => Some(Self::Int(*i)),
+            toml::Value::String(s) => Some(Self::Text(s.clone())),
+            toml::Value::Boolean(b) => Some(Self::Bool(*b)),
+            _ => None,
+        }
+    }
+
+    /// The value as a number, for statistics and figures (`None` for text;
+    /// booleans are 0 and 1).
+    pub fn as_f64(&self) -> Option<f64> {
+        match self {
+            Self::Float(v) => Some(*v),
+            Self::Int(v) => Some(*v as f64),
+            Self::Bool(b) => Some(f64::from(u8::from(*b))),
+            Self::Text(_) => None,
+        }
+    }
+}
+
+/// As written in `results.csv`: floats in Rust's shortest round-trip form,
+/// so reading a cell back gives the same bits.
+impl fmt::Display for AxisValue {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::Float(v) => write!(f, "{v:?}"),
+            Self::Int(v) => write!(f, "{v}"),
+            Self::Text(v) => write!(f, "{v}"),
+            Self::Bool(v) => write!(f, "{v}"),
+        }
+    }
+}
+
+/// What an axis ranges over.
+#[derive(Debug, Clone, PartialEq)]
+pub enum AxisKind {
+    /// Discrete levels: a `values` list or a `range`. A full factorial
+    /// crosses them; a sampled design picks one level per run.
+    Levels(Vec<AxisValue>),
+    /// A continuous distribution (sampled designs only).
+    Distribution(Distribution),
+    /// A fresh integer seed in `0..2^63` for every run.
+    Seed,
+}
+
+/// One axis of a sweep.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Axis {
+    /// Dotted scenario key, e.g. `initial.speed` or
+    /// `vehicle.tyre.road_friction` (the scenario's `[vehicle]` overrides).
+    pub key: String,
+    /// Its values.
+    pub kind: AxisKind,
+    /// 1-based line of `key` in the sweep file, for messages.
+    pub line: usize,
+}
+
+/// How a `range` spaces its levels.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Scale {
+    /// Equal differences.
+    Linear,
+    /// Equal ratios (both ends > 0).
+    Log,
+}
+
+/// `count` levels from `from` to `to` inclusive; the last level is `to`
+/// exactly. `count` >= 1 (1 gives `from`).
+///
+/// ```
+/// use bondsim_sweep::axis::{Scale, range_levels};
+/// assert_eq!(range_levels(10.0, 25.0, 4, Scale::Linear), vec![10.0, 15.0, 20.0, 25.0]);
+/// let l = range_levels(1.0, 100.0, 3, Scale::Log);
+/// assert_eq!((l[0], l[2]), (1.0, 100.0));
+/// assert!((l[1] - 10.0).abs() < 1e-12);
+/// ```
+pub fn range_levels(from: f64, to: f64, count: usize, scale: Scale) -> Vec<f64> {
+    if count <= 1 {
+        return vec![from];
+    }
+    let last = (count - 1) as f64;
+    (0..count)
+        .map(|i| {
+            if i + 1 == count {
+                to
+            } else {
+                let f = i as f64 / last;
+                match scale {
+                    Scale::Linear => from + (to - from) * f,
+                    Scale::Log => from * (to / from).powf(f),
+                }
+            }
+        })
+        .collect()
+}

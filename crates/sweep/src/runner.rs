@@ -1,0 +1,674 @@
+//! Running a sweep: every run of a shard checked first, then run on a
+//! thread pool, each finished row appended to `results.csv` at once.
+//!
+//! Set-up work is shared: the base vehicle is compiled once per sweep and
+//! cloned into each run (a run whose `vehicle.` keys differ builds its
+//! own). A run that fails (an integrator failure, a non-finite state, a
+//! panic in a controller) gives a row whose `status` is the message; the
+//! sweep goes on. Setting the stop flag (Ctrl-C in the CLI) lets the runs
+//! in flight finish, starts no new one, and leaves a valid, sorted
+//! `results.csv` that `--resume` continues.
+
+use std::collections::BTreeSet;
+use std::panic::AssertUnwindSafe;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::{Mutex, OnceLock};
+
+use bondsim_drive::closed_loop::from_parts;
+use bondsim_drive::scenario::Scenario;
+use bondsim_drive::vehicle_plant::{VehiclePlant, simulation_from_scenario};
+use bondsim_sim::runner::Simulation;
+use bondsim_sim::trace::Trace;
+use bondsim_vehicle::Vehicle;
+use bondsim_vehicle::params::VehicleParams;
+use rayon::prelude::*;
+
+use crate::apply::BaseScenario;
+use crate::axis::{AxisKind, AxisValue};
+use crate::error::SweepError;
+use crate::manifest::{InputFile, MANIFEST_FILE, Manifest, SweepIdentity};
+use crate::metrics::{MetricSet, MetricValue};
+use crate::plan::{MAX_LHS_SAMPLES, Plan};
+use crate::results::{RESULTS_FILE, ResultsTable, RowAppender, header};
+use crate::shard::Shard;
+use crate::spec::{Design, SweepSpec};
+
+/// The bondsim version written into manifests.
+pub const VERSION: &str = env!("CARGO_PKG_VERSION");
+
+/// A loaded, checked sweep: its file, base scenario and run table.
+#[derive(Debug)]
+pub struct Sweep {
+    /// The sweep file.
+    pub spec: SweepSpec,
+    /// The base scenario.
+    pub base: BaseScenario,
+    /// The run table.
+    pub plan: Plan,
+    vehicle: OnceLock<Result<Vehicle, String>>,
+}
+
+/// One run, checked and ready.
+#[derive(Debug, Clone)]
+pub struct PreparedRun {
+    /// Run index.
+    pub run: u64,
+    /// Its axis values.
+    pub values: Vec<AxisValue>,
+    scenario: Scenario,
+    params: Option<VehicleParams>,
+}
+
+/// What a finished run gave.
+#[derive(Debug, Clone)]
+pub struct RunRecord {
+    /// Run index.
+    pub run: u64,
+    /// Its axis values.
+    pub values: Vec<AxisValue>,
+    /// The metrics, in the sweep's order (empty if the run failed).
+    pub metrics: Vec<MetricValue>,
+    /// `Ok` or the error message (one line).
+    pub status: Result<(), String>,
+    /// The trace, when asked for.
+    pub trace: Option<Trace>,
+}
+
+impl RunRecord {
+    /// The row's `results.csv` fields.
+    pub fn fields(&self, metric_count: usize) -> Vec<String> {
+        let mut f = Vec::with_capacity(2 + self.values.len() + metric_count);
+        f.push(self.run.to_string());
+        f.extend(self.values.iter().map(ToString::to_string));
+        for j in 0..metric_count {
+            f.push(
+                self.metrics
+                    .get(j)
+                    .map(MetricValue::cell)
+                    .unwrap_or_default(),
+            );
+        }
+        f.push(match &self.status {
+            Ok(()) => "ok".to_string(),
+            Err(m) => m.clone(),
+        });
+        f
+    }
+}
+
+/// How to run; the default is the whole sweep on every core, into a
+/// fresh folder, without traces.
+#[derive(Debug, Clone, Default)]
+pub struct RunOptions {
+    /// Worker threads; 0 = one per core.
+    pub jobs: usize,
+    /// Which share of the runs.
+    pub shard: Shard,
+    /// Continue the runs missing from an existing `results.csv`.
+    pub resume: bool,
+    /// Start afresh in a folder that holds results.
+    pub force: bool,
+    /// Also write each run's trace to `traces/run-NNNNNN.csv`.
+    pub traces: bool,
+}
+
+/// What [`Sweep::run_into`] did.
+#[derive(Debug, Clone)]
+pub struct SweepReport {
+    /// The shard.
+    pub shard: Shard,
+    /// Runs of the shard.
+    pub shard_runs: u64,
+    /// Runs found in `results.csv` and skipped (`--resume`).
+    pub resumed: u64,
+    /// Runs done now.
+    pub ran: u64,
+    /// Rows whose status is an error (all rows of the table).
+    pub failed: u64,
+    /// Whether the stop flag ended the sweep early.
+    pub interrupted: bool,
+    /// The final table.
+    pub table: ResultsTable,
+}
+
+/// The error message of a failed run, on one line.
+fn one_line(s: &str) -> String {
+    s.split_whitespace().collect::<Vec<_>>().join(" ")
+}
+
+fn describe(values: &[AxisValue], keys: &[String]) -> String {
+    keys.iter()
+        .zip(values)
+        .map(|(k, v)| format!("{k} = {v}"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+impl Sweep {
+    /// Reads the sweep file and its base scenario and checks every level
+    /// of every axis (and the finite bounds of every distribution) against
+    /// the scenario's own checks.
+    pub fn load(path: &Path) -> Result<Self, SweepError> {
+        Self::from_spec(SweepSpec::from_file(path)?)
+    }
+
+    /// [`Sweep::load`] for a parsed file.
+    pub fn from_spec(spec: SweepSpec) -> Result<Self, SweepError> {
+        if let Design::LatinHypercube { samples } = spec.design
+            && samples > MAX_LHS_SAMPLES
+        {
+            return Err(SweepError::Spec {
+                file: spec.file.clone(),
+                line: 1,
+                key: "sweep.samples".into(),
+                message: format!(
+                    "at most {MAX_LHS_SAMPLES} Latin-hypercube samples, found {samples}"
+                ),
+            });
+        }
+        let base = BaseScenario::load(&spec.scenario).map_err(|e| match e {
+            SweepError::Scenario(m) => SweepError::Scenario(format!(
+                "{}: `sweep.scenario`: the base scenario is invalid: {m}",
+                spec.file
+            )),
+            other => other,
+        })?;
+        for axis in &spec.axes {
+            let mut probes: Vec<(String, AxisValue)> = Vec::new();
+            match &axis.kind {
+                AxisKind::Levels(levels) => {
+                    for (i, v) in levels.iter().enumerate() {
+                        probes.push((
+                            format!("value {} of {} ({v})", i + 1, levels.len()),
+                            v.clone(),
+                        ));
+                    }
+                }
+                AxisKind::Distribution(d) => {
+                    let (lo, hi) = d.bounds();
+                    if let Some(lo) = lo {
+                        probes.push((
+                            format!("the distribution's lower bound ({lo})"),
+                            AxisValue::Float(lo),
+                        ));
+                    }
+                    if let Some(hi) = hi {
+                        probes.push((
+                            format!("the distribution's upper bound ({hi})"),
+                            AxisValue::Float(hi),
+                        ));
+                    }
+                    // A value in the middle checks that the key exists and
+                    // takes a number.
+                    probes.push((
+                        format!("its median ({})", d.quantile(0.5)),
+                        AxisValue::Float(d.quantile(0.5)),
+                    ));
+                }
+                AxisKind::Seed => probes.push(("a seed (0)".into(), AxisValue::Int(0))),
+            }
+            for (what, v) in probes {
+                base.with_values(std::slice::from_ref(axis), std::slice::from_ref(&v))
+                    .map_err(|message| SweepError::Axis {
+                        file: spec.file.clone(),
+                        line: axis.line,
+                        key: axis.key.clone(),
+                        what,
+                        message,
+                    })?;
+            }
+        }
+        let plan = Plan::new(&spec);
+        Ok(Self {
+            spec,
+            base,
+            plan,
+            vehicle: OnceLock::new(),
+        })
+    }
+
+    /// Axis keys, in column order.
+    pub fn axis_keys(&self) -> Vec<String> {
+        self.spec.axes.iter().map(|a| a.key.clone()).collect()
+    }
+
+    /// The `results.csv` header.
+    pub fn header(&self) -> Vec<String> {
+        header(&self.axis_keys(), &self.spec.metrics)
+    }
+
+    /// What identifies this sweep in manifests.
+    pub fn identity(&self) -> SweepIdentity {
+        SweepIdentity {
+            bondsim_version: VERSION.to_string(),
+            sweep: InputFile {
+                path: self.spec.file.clone(),
+                sha256: self.spec.hash.clone(),
+            },
+            scenario: InputFile {
+                path: self.base.path.display().to_string(),
+                sha256: self.base.hash.clone(),
+            },
+            vehicle: self.base.vehicle_file.as_ref().map(|(p, h)| InputFile {
+                path: p.display().to_string(),
+                sha256: h.clone(),
+            }),
+            runs: self.spec.runs,
+            axes: self.axis_keys(),
+            metrics: self.spec.metrics.clone(),
+        }
+    }
+
+    /// The design as written in the manifest.
+    pub fn design_name(&self) -> String {
+        match self.spec.design {
+            Design::Factorial => "factorial".into(),
+            Design::Random { samples } => format!("random, {samples} samples"),
+            Design::LatinHypercube { samples } => format!("latin_hypercube, {samples} samples"),
+        }
+    }
+
+    /// Checks that every metric name is known to `metrics`.
+    pub fn check_metrics(&self, metrics: &dyn MetricSet) -> Result<(), SweepError> {
+        for (i, (name, line)) in self
+            .spec
+            .metrics
+            .iter()
+            .zip(&self.spec.metric_lines)
+            .enumerate()
+        {
+            metrics.check(name).map_err(|message| SweepError::Spec {
+                file: self.spec.file.clone(),
+                line: *line,
+                key: format!("sweep.metrics[{}]", i + 1),
+                message,
+            })?;
+        }
+        Ok(())
+    }
+
+    /// Builds and checks the scenario of each of `runs` (in parallel on
+    /// the current pool); the first invalid run is an error naming the
+    /// axis, the run and its values.
+    pub fn prepare(
+        &self,
+        runs: &[u64],
+        metrics: &dyn MetricSet,
+    ) -> Result<Vec<PreparedRun>, SweepError> {
+        let keys = self.axis_keys();
+        let mut extra: Vec<String> = Vec::new();
+        for m in &self.spec.metrics {
+            for c in metrics.columns(m) {
+                if !extra.contains(&c) {
+                    extra.push(c);
+                }
+            }
+        }
+        let prepared: Vec<Result<PreparedRun, SweepError>> = runs
+            .par_iter()
+            .map(|&run| {
+                let values = self.plan.values(run);
+                let (mut scenario, params) = self
+                    .base
+                    .with_values(&self.spec.axes, &values)
+                    .map_err(|message| {
+                        // Blame the axis whose key the message names.
+                        let axis = self
+                            .spec
+                            .axes
+                            .iter()
+                            .find(|a| message.contains(&format!("`{}`", a.key)))
+                            .or(self.spec.axes.first());
+                        SweepError::Axis {
+                            file: self.spec.file.clone(),
+                            line: axis.map_or(1, |a| a.line),
+                            key: axis.map_or_else(String::new, |a| a.key.clone()),
+                            what: format!("run {run} ({})", describe(&values, &keys)),
+                            message,
+                        }
+                    })?;
+                for c in &extra {
+                    if !scenario.output.columns.contains(c) {
+                        scenario.output.columns.push(c.clone());
+                    }
+                }
+                Ok(PreparedRun {
+                    run,
+                    values,
+                    scenario,
+                    params,
+                })
+            })
+            .collect();
+        prepared.into_iter().collect()
+    }
+
+    fn base_vehicle(&self) -> Result<Vehicle, String> {
+        self.vehicle
+            .get_or_init(|| Vehicle::new(self.base.params.clone()).map_err(|e| e.to_string()))
+            .clone()
+    }
+
+    fn simulation(&self, p: &PreparedRun) -> Result<Simulation<VehiclePlant>, String> {
+        let sc = &p.scenario;
+        if sc.road.rms_cg_acceleration.is_some() {
+            // The road level is calibrated against this run's vehicle.
+            return simulation_from_scenario(sc).map_err(|e| e.to_string());
+        }
+        let vehicle = match &p.params {
+            None => self.base_vehicle()?,
+            Some(params) => Vehicle::new(params.clone()).map_err(|e| e.to_string())?,
+        };
+        let plant = VehiclePlant::new(vehicle);
+        let parts = sc.build(&plant.geometry()).map_err(|e| e.to_string())?;
+        let x0 = plant.initial_state(parts.initial_speed);
+        from_parts(plant, x0, parts).map_err(|e| e.to_string())
+    }
+
+    /// Runs one prepared run; never panics (a panic becomes the status).
+    pub fn run_one(&self, p: &PreparedRun, metrics: &dyn MetricSet, keep_trace: bool) -> RunRecord {
+        let outcome = std::panic::catch_unwind(AssertUnwindSafe(|| {
+            let mut sim = self.simulation(p)?;
+            let trace = sim.run(|_| {}).map_err(|e| e.to_string())?;
+            let values: Vec<MetricValue> = metrics
+                .evaluate(&self.spec.metrics, &p.scenario, &trace)
+                .into_iter()
+                .map(|m| match m {
+                    MetricValue::Value(v) if !v.is_finite() => {
+                        MetricValue::NotApplicable(format!("the value is {v}"))
+                    }
+                    other => other,
+                })
+                .collect();
+            Ok::<_, String>((values, trace))
+        }));
+        let (metrics, status, trace) = match outcome {
+            Ok(Ok((m, t))) => (m, Ok(()), keep_trace.then_some(t)),
+            Ok(Err(e)) => (Vec::new(), Err(one_line(&format!("error: {e}"))), None),
+            Err(panic) => {
+                let msg = panic
+                    .downcast_ref::<String>()
+                    .cloned()
+                    .or_else(|| panic.downcast_ref::<&str>().map(|s| s.to_string()))
+                    .unwrap_or_else(|| "unknown cause".into());
+                (
+                    Vec::new(),
+                    Err(one_line(&format!("error: the run panicked: {msg}"))),
+                    None,
+                )
+            }
+        };
+        RunRecord {
+            run: p.run,
+            values: p.values.clone(),
+            metrics,
+            status,
+            trace,
+        }
+    }
+
+    /// Runs `prepared` on a pool of `jobs` threads (0: one per core),
+    /// calling `done` with each record as it finishes (from the worker
+    /// threads). Runs not yet started when `stop` is set are skipped.
+    pub fn execute(
+        &self,
+        prepared: &[PreparedRun],
+        jobs: usize,
+        metrics: &dyn MetricSet,
+        keep_traces: bool,
+        stop: &AtomicBool,
+        done: &(dyn Fn(RunRecord) + Sync),
+    ) -> Result<(), SweepError> {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(jobs)
+            .build()
+            .map_err(|e| SweepError::Threads(format!("cannot start {jobs} worker threads: {e}")))?;
+        pool.install(|| {
+            prepared.par_iter().with_max_len(1).for_each(|p| {
+                if stop.load(Ordering::Relaxed) {
+                    return;
+                }
+                done(self.run_one(p, metrics, keep_traces));
+            });
+        });
+        Ok(())
+    }
+
+    /// The whole sweep into folder `dir`: checks everything, runs the
+    /// shard's missing runs, writes `results.csv` (sorted) and
+    /// `manifest.json`. `progress(done, total)` is called after each run.
+    pub fn run_into(
+        &self,
+        dir: &Path,
+        options: &RunOptions,
+        metrics: &dyn MetricSet,
+        stop: &AtomicBool,
+        progress: &(dyn Fn(u64, u64) + Sync),
+    ) -> Result<SweepReport, SweepError> {
+        self.check_metrics(metrics)?;
+        let shard = options.shard;
+        let results = dir.join(RESULTS_FILE);
+        let header = self.header();
+        check_dir(dir, options)?;
+
+        // What is there already.
+        let mut have: BTreeSet<u64> = BTreeSet::new();
+        let mut resumed: Option<ResultsTable> = None;
+        if options.resume && results.exists() {
+            let old = Manifest::read(dir)?;
+            if old.sweep != self.identity() {
+                return Err(SweepError::Results {
+                    path: dir.join(MANIFEST_FILE).display().to_string(),
+                    message: "these results are of a different sweep (sweep file, scenario, vehicle file, bondsim version, axes or metrics changed); use --force to start afresh".into(),
+                });
+            }
+            if old.shard != shard.to_string() {
+                return Err(SweepError::Results {
+                    path: dir.join(MANIFEST_FILE).display().to_string(),
+                    message: format!("these results are of shard {}, not {shard}", old.shard),
+                });
+            }
+            let table = ResultsTable::read(&results)?;
+            if table.header != header {
+                return Err(SweepError::Results {
+                    path: results.display().to_string(),
+                    message: "the header does not match the sweep's axes and metrics".into(),
+                });
+            }
+            for &run in table.rows.keys() {
+                if run >= self.spec.runs || !shard.contains(run) {
+                    return Err(SweepError::Results {
+                        path: results.display().to_string(),
+                        message: format!("run {run} is not a run of shard {shard} of this sweep"),
+                    });
+                }
+            }
+            have = table.rows.keys().copied().collect();
+            resumed = Some(table);
+        }
+
+        let todo: Vec<u64> = shard
+            .runs(self.spec.runs)
+            .filter(|r| !have.contains(r))
+            .collect();
+        let shard_runs = shard.runs(self.spec.runs).count() as u64;
+        let jobs = if options.jobs == 0 {
+            std::thread::available_parallelism().map_or(1, |n| n.get())
+        } else {
+            options.jobs
+        };
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(jobs)
+            .build()
+            .map_err(|e| SweepError::Threads(format!("cannot start {jobs} worker threads: {e}")))?;
+        let prepared = pool.install(|| self.prepare(&todo, metrics))?;
+
+        // Everything is checked: only now touch the folder.
+        clear_dir(dir, options)?;
+        match &resumed {
+            // Rewrite without a torn last line before appending.
+            Some(table) => table.write_atomic(&results)?,
+            None if results.exists() => std::fs::remove_file(&results)
+                .map_err(|e| SweepError::io(&results, "cannot remove", e))?,
+            None => {}
+        }
+
+        let traces_dir = dir.join("traces");
+        if options.traces {
+            std::fs::create_dir_all(&traces_dir)
+                .map_err(|e| SweepError::io(&traces_dir, "cannot create", e))?;
+        }
+        self.write_manifest(dir, shard, shard_runs, have.len() as u64, 0, false)?;
+        let appender = Mutex::new(RowAppender::open(&results, &header)?);
+        let write_error: Mutex<Option<SweepError>> = Mutex::new(None);
+        let count = AtomicU64::new(have.len() as u64);
+        let m = self.spec.metrics.len();
+        let done = |rec: RunRecord| {
+            let mut result = Ok(());
+            if let Some(trace) = &rec.trace {
+                let path = trace_path(&traces_dir, rec.run);
+                result = trace
+                    .write_csv_file(&path)
+                    .map_err(|e| SweepError::Results {
+                        path: path.display().to_string(),
+                        message: e.to_string(),
+                    });
+            }
+            if result.is_ok() {
+                result = appender
+                    .lock()
+                    .map_err(|_| {
+                        SweepError::Threads(
+                            "a worker thread failed while writing results.csv".into(),
+                        )
+                    })
+                    .and_then(|mut a| a.append(&rec.fields(m)));
+            }
+            if let Err(e) = result {
+                // Stop at the first write error: the disk is full or gone.
+                stop.store(true, Ordering::Relaxed);
+                if let Ok(mut slot) = write_error.lock() {
+                    slot.get_or_insert(e);
+                }
+                return;
+            }
+            let n = count.fetch_add(1, Ordering::Relaxed) + 1;
+            progress(n, shard_runs);
+        };
+        self.execute(&prepared, jobs, metrics, options.traces, stop, &done)?;
+        drop(appender);
+        if let Some(e) = write_error.into_inner().ok().flatten() {
+            return Err(e);
+        }
+
+        let table = ResultsTable::read(&results)?;
+        table.write_atomic(&results)?;
+        let status = table.header.len() - 1;
+        let failed = table.rows.values().filter(|r| r[status] != "ok").count() as u64;
+        let completed = table.rows.len() as u64;
+        self.write_manifest(
+            dir,
+            shard,
+            shard_runs,
+            completed,
+            failed,
+            completed == shard_runs,
+        )?;
+        Ok(SweepReport {
+            shard,
+            shard_runs,
+            resumed: have.len() as u64,
+            ran: completed - have.len() as u64,
+            failed,
+            interrupted: completed < shard_runs,
+            table,
+        })
+    }
+
+    fn write_manifest(
+        &self,
+        dir: &Path,
+        shard: Shard,
+        shard_runs: u64,
+        completed: u64,
+        failed: u64,
+        complete: bool,
+    ) -> Result<(), SweepError> {
+        Manifest {
+            sweep: self.identity(),
+            design: self.design_name(),
+            seed: self.spec.seed,
+            shard: shard.to_string(),
+            shard_runs,
+            completed,
+            failed,
+            complete,
+            merged_from: Vec::new(),
+        }
+        .write(dir)
+    }
+}
+
+/// `traces/run-NNNNNN.csv`.
+pub fn trace_path(dir: &Path, run: u64) -> PathBuf {
+    dir.join(format!("run-{run:06}.csv"))
+}
+
+/// Checks that `dir` can take the sweep, without changing anything: a
+/// folder holding files needs `--force` or (with results) `--resume`.
+fn check_dir(dir: &Path, options: &RunOptions) -> Result<(), SweepError> {
+    if dir.exists() && !dir.is_dir() {
+        return Err(SweepError::Results {
+            path: dir.display().to_string(),
+            message: "exists and is not a folder".into(),
+        });
+    }
+    if !dir.exists() {
+        return Ok(());
+    }
+    let non_empty = std::fs::read_dir(dir)
+        .map_err(|e| SweepError::io(dir, "cannot read", e))?
+        .next()
+        .is_some();
+    if !non_empty || options.force {
+        return Ok(());
+    }
+    if options.resume {
+        if dir.join(RESULTS_FILE).exists() {
+            return Ok(());
+        }
+        return Err(SweepError::Results {
+            path: dir.display().to_string(),
+            message: "--resume: no results.csv here to resume".into(),
+        });
+    }
+    Err(SweepError::Results {
+        path: dir.display().to_string(),
+        message: "the output folder is not empty; pass --resume to continue its sweep or --force to start afresh".into(),
+    })
+}
+
+/// Creates `dir` if needed; with `--force`, removes the previous sweep's
+/// files (results, manifest, summary, figures, traces), nothing else.
+fn clear_dir(dir: &Path, options: &RunOptions) -> Result<(), SweepError> {
+    if !dir.exists() {
+        return std::fs::create_dir_all(dir).map_err(|e| SweepError::io(dir, "cannot create", e));
+    }
+    if !options.force {
+        return Ok(());
+    }
+    for name in [RESULTS_FILE, MANIFEST_FILE, "summary.md"] {
+        let p = dir.join(name);
+        if p.exists() {
+            std::fs::remove_file(&p).map_err(|e| SweepError::io(&p, "cannot remove", e))?;
+        }
+    }
+    for name in ["traces", "figures"] {
+        let p = dir.join(name);
+        if p.is_dir() {
+            std::fs::remove_dir_all(&p).map_err(|e| SweepError::io(&p, "cannot remove", e))?;
+        }
+    }
+    Ok(())
+}
