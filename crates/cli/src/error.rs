@@ -24,6 +24,16 @@ pub enum CliError {
     /// key, folder or file.
     #[error(transparent)]
     Run(#[from] crate::commands::run::RunError),
+    /// A sweep file, its scenario, a shard or a merge is invalid; the
+    /// message names the file, line and key, or the folder.
+    #[error(transparent)]
+    Sweep(#[from] bondsim_sweep::SweepError),
+    /// A command-line argument is invalid.
+    #[error("{0}")]
+    Usage(String),
+    /// A sweep was stopped by Ctrl-C or SIGTERM; its finished runs are kept.
+    #[error("interrupted: {0}")]
+    Interrupted(String),
     /// Encoding JSON failed.
     #[error("cannot encode the JSON output: {0}")]
     Json(#[from] serde_json::Error),

@@ -11,6 +11,8 @@
 //!   (without FILE: the built-in vehicle; --vehicle PARAMS.toml to change it)
 //! bondsim run SCENARIO.toml [--out DIR] [--force]   trace.csv, plots, summary
 //! bondsim demo [--out DIR] [--force]        the paper's Figs. 8-14 and a summary
+//! bondsim sweep SWEEP.toml --out DIR [--jobs N] [--shard K/N] [--resume] [--force] [--traces]
+//! bondsim sweep merge DIR... --out DIR      join the shards of a sweep
 //! ```
 //!
 //! Errors are printed to stderr as `error: FILE:LINE:COLUMN: ITEM: WHAT`
@@ -21,6 +23,7 @@ mod error;
 mod output_dir;
 mod plot;
 mod summary;
+mod sweep;
 
 use std::io::Write;
 use std::process::ExitCode;
@@ -46,6 +49,9 @@ enum Command {
     Run(commands::run::RunArgs),
     /// Run the paper's three demonstration cases and draw its Figs. 8-14.
     Demo(commands::demo::DemoArgs),
+    /// Run a parameter sweep or Monte Carlo study (results.csv, summary, figures),
+    /// or merge the shards of one (`sweep merge`).
+    Sweep(commands::sweep::SweepArgs),
 }
 
 fn run(cli: Cli, out: &mut dyn Write) -> Result<(), CliError> {
@@ -53,6 +59,7 @@ fn run(cli: Cli, out: &mut dyn Write) -> Result<(), CliError> {
         Command::Model(cmd) => commands::model::run(cmd, out),
         Command::Run(args) => commands::run::run(args, out),
         Command::Demo(args) => commands::demo::run(args, out),
+        Command::Sweep(args) => commands::sweep::run(args, out),
     }
 }
 

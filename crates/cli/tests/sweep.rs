@@ -1,0 +1,463 @@
+//! `bondsim sweep` end to end: thread-count independence, shards run as
+//! separate processes (with the Slurm and Kubernetes variables) merged
+//! into the single-process table byte for byte, resume after Ctrl-C, and
+//! bad input rejected before any run.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::{Duration, Instant};
+
+fn bondsim() -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_bondsim"));
+    // The scheduler variables of the machine running the tests must not
+    // choose a shard.
+    for v in [
+        "SLURM_ARRAY_TASK_ID",
+        "SLURM_ARRAY_TASK_COUNT",
+        "SLURM_ARRAY_TASK_MIN",
+        "SLURM_ARRAY_TASK_STEP",
+        "JOB_COMPLETION_INDEX",
+        "BONDSIM_SHARD_COUNT",
+    ] {
+        c.env_remove(v);
+    }
+    c
+}
+
+fn repo(rel: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../..")
+        .join(rel)
+}
+
+/// A fresh folder holding a short version of the uncontrolled demo
+/// scenario (`duration` s) and the sweep file `sweep` (its `scenario`
+/// key pointing at it).
+fn setup(duration: f64, sweep: &str) -> PathBuf {
+    static N: AtomicUsize = AtomicUsize::new(0);
+    let dir = std::env::temp_dir().join(format!(
+        "bondsim-sweep-test-{}-{}",
+        std::process::id(),
+        N.fetch_add(1, Ordering::Relaxed)
+    ));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let base = std::fs::read_to_string(repo("scenarios/uncontrolled.toml")).unwrap();
+    let base = base.replace("duration = 10.0 ", &format!("duration = {duration:?} "));
+    assert!(base.contains(&format!("duration = {duration:?}")));
+    std::fs::write(dir.join("base.toml"), base).unwrap();
+    std::fs::write(dir.join("sweep.toml"), sweep).unwrap();
+    dir
+}
+
+fn ok(out: &Output) -> String {
+    assert!(
+        out.status.success(),
+        "status {:?}\nstdout:\n{}\nstderr:\n{}",
+        out.status,
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+fn fails(out: &Output) -> String {
+    assert!(!out.status.success(), "expected a failure");
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+fn sweep(dir: &Path, out: &str, extra: &[&str]) -> Output {
+    bondsim()
+        .arg("sweep")
+        .arg(dir.join("sweep.toml"))
+        .arg("--out")
+        .arg(dir.join(out))
+        .args(extra)
+        .output()
+        .unwrap()
+}
+
+fn results(dir: &Path, out: &str) -> String {
+    std::fs::read_to_string(dir.join(out).join("results.csv")).unwrap()
+}
+
+const MC: &str = r#"
+[sweep]
+scenario = "base.toml"
+samples = 12
+design = "latin_hypercube"
+seed = 11
+metrics = ["yaw_ratio", "final_speed", "max_abs_slip_rl"]
+[[sweep.axis]]
+key = "initial.speed"
+range = { from = 10.0, to = 16.0, count = 3 }
+[[sweep.axis]]
+key = "vehicle.tyre.road_friction"
+distribution = { kind = "truncated_normal", mean = 0.8, std = 0.2, low = 0.3, high = 1.0 }
+[[sweep.axis]]
+key = "road.seed"
+distribution = { kind = "seed" }
+"#;
+
+#[test]
+fn one_and_two_threads_give_the_same_bytes() {
+    let dir = setup(0.5, MC);
+    let text = ok(&sweep(&dir, "j1", &["--jobs", "1"]));
+    assert!(text.contains("ran 12 runs"), "{text}");
+    ok(&sweep(&dir, "j2", &["--jobs", "2", "--traces"]));
+    let (a, b) = (results(&dir, "j1"), results(&dir, "j2"));
+    assert_eq!(a, b);
+    // 12 rows, every run ok, each with its own road.
+    let lines: Vec<&str> = a.lines().collect();
+    assert_eq!(
+        lines[0],
+        "run,initial.speed,vehicle.tyre.road_friction,road.seed,yaw_ratio,final_speed,max_abs_slip_rl,status"
+    );
+    assert_eq!(lines.len(), 13);
+    let seeds: std::collections::BTreeSet<&str> = lines[1..]
+        .iter()
+        .map(|l| l.split(',').nth(3).unwrap())
+        .collect();
+    assert_eq!(seeds.len(), 12);
+    assert!(lines[1..].iter().all(|l| l.ends_with(",ok")), "{a}");
+    // Friction within the truncation; speeds on the 3 levels, 4 runs each.
+    for l in &lines[1..] {
+        let f: Vec<&str> = l.split(',').collect();
+        let mu: f64 = f[2].parse().unwrap();
+        assert!((0.3..=1.0).contains(&mu), "{l}");
+        assert!(["10.0", "13.0", "16.0"].contains(&f[1]), "{l}");
+    }
+    for name in [
+        "manifest.json",
+        "summary.md",
+        "figures/hist_final_speed.png",
+    ] {
+        assert!(dir.join("j1").join(name).is_file(), "{name}");
+    }
+    assert!(dir.join("j2/traces/run-000011.csv").is_file());
+    let summary = std::fs::read_to_string(dir.join("j1/summary.md")).unwrap();
+    assert!(summary.contains("| final_speed | 12 |"), "{summary}");
+    let manifest = std::fs::read_to_string(dir.join("j1/manifest.json")).unwrap();
+    assert!(manifest.contains("\"complete\": true"), "{manifest}");
+    // A traced run's trace gives the row's metric: the same code as a run.
+    let trace = std::fs::read_to_string(dir.join("j2/traces/run-000011.csv")).unwrap();
+    let last = trace.lines().last().unwrap();
+    let header: Vec<&str> = trace.lines().next().unwrap().split(',').collect();
+    let u = header.iter().position(|h| *h == "u").unwrap();
+    let final_u = last.split(',').nth(u).unwrap();
+    assert_eq!(lines[12].split(',').nth(5).unwrap(), final_u);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn four_shards_in_separate_processes_merge_to_the_single_run() {
+    let dir = setup(0.3, &MC.replace("samples = 12", "samples = 10"));
+    ok(&sweep(&dir, "all", &["--no-figures"]));
+    // Two shards as Slurm array tasks 1-4 (offset by the minimum), two as
+    // Kubernetes Indexed Job pods; all four at once.
+    let envs: [Vec<(&str, &str)>; 4] = [
+        vec![
+            ("SLURM_ARRAY_TASK_ID", "1"),
+            ("SLURM_ARRAY_TASK_COUNT", "4"),
+            ("SLURM_ARRAY_TASK_MIN", "1"),
+        ],
+        vec![
+            ("SLURM_ARRAY_TASK_ID", "2"),
+            ("SLURM_ARRAY_TASK_COUNT", "4"),
+            ("SLURM_ARRAY_TASK_MIN", "1"),
+        ],
+        vec![("JOB_COMPLETION_INDEX", "2"), ("BONDSIM_SHARD_COUNT", "4")],
+        vec![("JOB_COMPLETION_INDEX", "3")],
+    ];
+    let children: Vec<_> = envs
+        .iter()
+        .enumerate()
+        .map(|(k, env)| {
+            let mut c = bondsim();
+            c.arg("sweep")
+                .arg(dir.join("sweep.toml"))
+                .arg("--out")
+                .arg(dir.join(format!("shard{k}")))
+                .args(["--jobs", "1", "--no-figures"]);
+            if k == 3 {
+                c.args(["--shard-count", "4"]);
+            }
+            c.envs(env.iter().copied())
+                .stdout(Stdio::piped())
+                .stderr(Stdio::piped());
+            c.spawn().unwrap()
+        })
+        .collect();
+    for (k, child) in children.into_iter().enumerate() {
+        let out = child.wait_with_output().unwrap();
+        let text = ok(&out);
+        assert!(text.contains(&format!("shard {k}/4")), "{text}");
+    }
+    // Shard k holds runs k, k + 4, ...
+    let s1 = results(&dir, "shard1");
+    let runs: Vec<&str> = s1
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').next().unwrap())
+        .collect();
+    assert_eq!(runs, ["1", "5", "9"]);
+
+    let merged = dir.join("merged");
+    let mut m = bondsim();
+    m.args(["sweep", "merge"]);
+    for k in [2, 0, 3, 1] {
+        m.arg(dir.join(format!("shard{k}")));
+    }
+    ok(&m.arg("--out").arg(&merged).output().unwrap());
+    assert_eq!(results(&dir, "merged"), results(&dir, "all"));
+    assert!(merged.join("figures/hist_final_speed.png").is_file());
+
+    // A missing shard is reported with the missing runs.
+    let e = fails(
+        &bondsim()
+            .args(["sweep", "merge"])
+            .arg(dir.join("shard0"))
+            .arg(dir.join("shard1"))
+            .arg(dir.join("shard2"))
+            .arg("--out")
+            .arg(dir.join("m2"))
+            .output()
+            .unwrap(),
+    );
+    assert!(
+        e.contains("3 of 10 runs missing: 3, 7") || e.contains("2 of 10 runs missing: 3, 7"),
+        "{e}"
+    );
+    // A shard twice is reported as duplicates.
+    let e = fails(
+        &bondsim()
+            .args(["sweep", "merge"])
+            .arg(dir.join("shard0"))
+            .arg(dir.join("shard0"))
+            .arg("--out")
+            .arg(dir.join("m3"))
+            .output()
+            .unwrap(),
+    );
+    assert!(e.contains("duplicate run(s): 0, 4, 8"), "{e}");
+    // Shards of a different sweep are refused.
+    std::fs::write(
+        dir.join("sweep.toml"),
+        MC.replace("samples = 12", "samples = 10")
+            .replace("seed = 11", "seed = 12"),
+    )
+    .unwrap();
+    ok(&sweep(&dir, "other", &["--shard", "0/4", "--no-figures"]));
+    let e = fails(
+        &bondsim()
+            .args(["sweep", "merge"])
+            .arg(dir.join("shard1"))
+            .arg(dir.join("other"))
+            .arg("--out")
+            .arg(dir.join("m4"))
+            .output()
+            .unwrap(),
+    );
+    assert!(
+        e.contains("hold different sweeps: the sweep files differ"),
+        "{e}"
+    );
+    assert!(!dir.join("m4/results.csv").exists());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn ctrl_c_keeps_finished_rows_and_resume_completes_them() {
+    let dir = setup(
+        0.3,
+        &MC.replace("samples = 12", "samples = 60").replace(
+            "metrics = [\"yaw_ratio\", \"final_speed\", \"max_abs_slip_rl\"]",
+            "metrics = [\"final_speed\"]",
+        ),
+    );
+    let child = bondsim()
+        .arg("sweep")
+        .arg(dir.join("sweep.toml"))
+        .arg("--out")
+        .arg(dir.join("part"))
+        .args(["--jobs", "1", "--no-figures"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Wait for a few rows, then Ctrl-C.
+    let start = Instant::now();
+    loop {
+        let rows = std::fs::read_to_string(dir.join("part/results.csv"))
+            .map_or(0, |t| t.lines().count().saturating_sub(1));
+        if rows >= 3 || start.elapsed() > Duration::from_secs(120) {
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let pid = child.id().to_string();
+    assert!(
+        Command::new("kill")
+            .args(["-INT", &pid])
+            .status()
+            .unwrap()
+            .success()
+    );
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    if out.status.success() {
+        // The sweep finished before the signal arrived: nothing to resume.
+        eprintln!("note: the sweep ended before Ctrl-C reached it");
+    } else {
+        assert!(
+            stderr.contains("interrupted:") && stderr.contains("--resume"),
+            "{stderr}"
+        );
+        let part = results(&dir, "part");
+        let n = part.lines().count() - 1;
+        assert!((3..60).contains(&n), "{n} rows\n{part}");
+        // Rows are sorted and complete.
+        let runs: Vec<u64> = part
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').next().unwrap().parse().unwrap())
+            .collect();
+        assert!(runs.windows(2).all(|w| w[0] < w[1]));
+        let manifest = std::fs::read_to_string(dir.join("part/manifest.json")).unwrap();
+        assert!(manifest.contains("\"complete\": false"), "{manifest}");
+        // Without --resume or --force the folder is refused.
+        let e = fails(&sweep(&dir, "part", &[]));
+        assert!(e.contains("--resume"), "{e}");
+    }
+    let text = ok(&sweep(
+        &dir,
+        "part",
+        &["--resume", "--jobs", "2", "--no-figures"],
+    ));
+    assert!(
+        text.contains("already done") || out.status.success(),
+        "{text}"
+    );
+    ok(&sweep(&dir, "full", &["--no-figures"]));
+    assert_eq!(results(&dir, "part"), results(&dir, "full"));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn bad_input_is_named_before_any_run() {
+    let head = "[sweep]\nscenario = \"base.toml\"\nsamples = 4\nmetrics = [\"final_speed\"]\n";
+    let cases: &[(String, &str)] = &[
+        (
+            format!("{head}[[sweep.axis]]\nkey = \"initial.sped\"\nvalues = [1.0]\n"),
+            "sweep.toml:6: axis `initial.sped`: value 1 of 1 (1.0):",
+        ),
+        (
+            format!("{head}[[sweep.axis]]\nkey = \"initial.speed\"\nvalues = [10.0, -5.0]\n"),
+            "sweep.toml:6: axis `initial.speed`: value 2 of 2 (-5.0): ",
+        ),
+        (
+            format!(
+                "{head}[[sweep.axis]]\nkey = \"vehicle.tyre.road_friction\"\ndistribution = {{ kind = \"uniform\", low = -0.5, high = 1.0 }}\n"
+            ),
+            "sweep.toml:6: axis `vehicle.tyre.road_friction`: the distribution's lower bound (-0.5)",
+        ),
+        (
+            format!(
+                "{head}[[sweep.axis]]\nkey = \"vehicle.tyre.road_friction\"\ndistribution = {{ kind = \"normal\", mean = 0.8, std = 0.0 }}\n"
+            ),
+            "sweep.toml:7: `sweep.axis[1].distribution.std`: expected a finite number > 0",
+        ),
+        (
+            format!("{head}[[sweep.axis]]\nkey = \"vehicle.tyre.grip\"\nvalues = [1.0]\n"),
+            "sweep.toml:6: axis `vehicle.tyre.grip`",
+        ),
+        (
+            format!("{head}[[sweep.axis]]\nkey = \"road.seed\"\nvalues = [1.5]\n"),
+            "sweep.toml:6: axis `road.seed`",
+        ),
+        (
+            "[sweep]\nscenario = \"base.toml\"\nmetrics = [\"final_sped\"]\n".to_string(),
+            "sweep.toml:3: `sweep.metrics[1]`: unknown metric `final_sped`; known metrics: yaw_ratio",
+        ),
+        (
+            "[sweep]\nscenario = \"missing.toml\"\n".to_string(),
+            "missing.toml: cannot read",
+        ),
+    ];
+    for (text, want) in cases {
+        let dir = setup(0.2, text);
+        let e = fails(&sweep(&dir, "out", &[]));
+        assert!(e.contains(want), "want {want:?}\n got {e}\nfor\n{text}");
+        assert!(!dir.join("out/results.csv").exists(), "{text}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+    // A normal distribution reaching negative speeds: named by the run.
+    let dir = setup(
+        0.2,
+        &format!(
+            "{head}[[sweep.axis]]\nkey = \"initial.speed\"\ndistribution = {{ kind = \"normal\", mean = 0.5, std = 5.0 }}\n"
+        ),
+    );
+    let e = fails(&sweep(&dir, "out", &[]));
+    assert!(
+        e.contains("sweep.toml:6: axis `initial.speed`: run "),
+        "{e}"
+    );
+    assert!(e.contains("initial.speed = -"), "{e}");
+    assert!(!dir.join("out/results.csv").exists());
+    // Shard specifications.
+    for (args, want) in [
+        (
+            vec!["--shard", "5/4"],
+            "shard 5/4: the shard index counts from 0 to 3 for 4 shards, found 5",
+        ),
+        (vec!["--shard", "1"], "shard 1: expected K/N"),
+        (vec!["--jobs", "0"], "--jobs: expected at least 1"),
+    ] {
+        let e = fails(&sweep(&dir, "out", &args));
+        assert!(e.contains(want), "{args:?}: {e}");
+    }
+    let e = fails(
+        &bondsim()
+            .arg("sweep")
+            .arg(dir.join("sweep.toml"))
+            .arg("--out")
+            .arg(dir.join("out"))
+            .env("JOB_COMPLETION_INDEX", "1")
+            .output()
+            .unwrap(),
+    );
+    assert!(
+        e.contains("JOB_COMPLETION_INDEX=1") && e.contains("--shard-count"),
+        "{e}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_failed_run_is_a_row_not_the_end() {
+    // An adaptive integrator allowed a single step per 1 ms tick fails on
+    // the first tick that needs more: that run's row says why, the other
+    // runs still run.
+    let dir = setup(
+        0.3,
+        "[sweep]\nscenario = \"base.toml\"\nmetrics = [\"final_speed\"]\n[[sweep.axis]]\nkey = \"sim.max_steps\"\nvalues = [100000, 1]\n",
+    );
+    let base = std::fs::read_to_string(dir.join("base.toml")).unwrap();
+    std::fs::write(
+        dir.join("base.toml"),
+        base.replace("integrator = \"rk4\" ", "integrator = \"dopri5\" "),
+    )
+    .unwrap();
+    let text = ok(&sweep(&dir, "out", &["--no-figures"]));
+    let csv = results(&dir, "out");
+    let lines: Vec<&str> = csv.lines().collect();
+    assert!(lines[1].ends_with(",ok"), "{csv}");
+    assert!(
+        lines[2].starts_with("1,1,,") && lines[2].contains("error:"),
+        "{csv}"
+    );
+    assert!(text.contains("1 failed"), "{text}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
