@@ -34,6 +34,10 @@ pub enum CliError {
     /// A sweep was stopped by Ctrl-C or SIGTERM; its finished runs are kept.
     #[error("interrupted: {0}")]
     Interrupted(String),
+    /// A `simulate` command's run settings are invalid; the message names
+    /// the run file or flag and the key.
+    #[error(transparent)]
+    Simulate(#[from] crate::commands::simulate::SimulateError),
     /// Encoding JSON failed.
     #[error("cannot encode the JSON output: {0}")]
     Json(#[from] serde_json::Error),

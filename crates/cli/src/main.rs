@@ -10,6 +10,9 @@
 //! bondsim model rust [FILE.toml]            the compiled tapes as Rust source
 //!   (without FILE: the built-in vehicle; --vehicle PARAMS.toml to change it)
 //! bondsim run SCENARIO.toml [--out DIR] [--force]   trace.csv, plots, summary
+//! bondsim simulate MODEL.toml [--run RUN.toml] [--out DIR] [--force]
+//!   [--duration S] [--integrator rk4|dopri5|implicit] [--step S] [--interval S]
+//!   [--input NAME=VALUE ...] [--init STATE=VALUE ...]   any model: trace, energy, plots
 //! bondsim demo [--out DIR] [--force]        the paper's Figs. 8-14 and a summary
 //! bondsim sweep SWEEP.toml --out DIR [--jobs N] [--shard K/N] [--resume] [--force] [--traces]
 //! bondsim sweep merge DIR... --out DIR      join the shards of a sweep
@@ -47,6 +50,9 @@ enum Command {
     Model(commands::model::ModelCommand),
     /// Run a scenario file: trace CSV, PNG plots and a summary.
     Run(commands::run::RunArgs),
+    /// Simulate any bond-graph model file: trace CSV with energy and power
+    /// balance, units, plots.
+    Simulate(commands::simulate::SimulateArgs),
     /// Run the paper's three demonstration cases and draw its Figs. 8-14.
     Demo(commands::demo::DemoArgs),
     /// Run a parameter sweep or Monte Carlo study (results.csv, summary, figures),
@@ -58,6 +64,7 @@ fn run(cli: Cli, out: &mut dyn Write) -> Result<(), CliError> {
     match cli.command {
         Command::Model(cmd) => commands::model::run(cmd, out),
         Command::Run(args) => commands::run::run(args, out),
+        Command::Simulate(args) => commands::simulate::run(args, out),
         Command::Demo(args) => commands::demo::run(args, out),
         Command::Sweep(args) => commands::sweep::run(args, out),
     }

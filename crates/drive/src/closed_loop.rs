@@ -222,6 +222,13 @@ impl Feed for DriverFeed {
         DRIVER_SIGNALS.iter().map(|s| s.to_string()).collect()
     }
 
+    fn signal_units(&self) -> Vec<String> {
+        ["rad", "rad/s", "rad", "rad/s"]
+            .iter()
+            .map(|s| s.to_string())
+            .collect()
+    }
+
     fn write_signals(&self, t: f64, y: &[f64], out: &mut [f64]) {
         let (mut angle, mut rate) = self.profile.eval(t, t);
         if self.follower.is_some() {

@@ -70,6 +70,11 @@ pub trait Feed: Send {
         Vec::new()
     }
 
+    /// Units of [`Feed::signals`], in that order (empty: not known).
+    fn signal_units(&self) -> Vec<String> {
+        Vec::new()
+    }
+
     /// Writes the values of [`Feed::signals`], in that order, at the tick
     /// `t` \[s\], given the true plant outputs `y`.
     fn write_signals(&self, _t: f64, _y: &[f64], _out: &mut [f64]) {}

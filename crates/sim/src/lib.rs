@@ -11,10 +11,14 @@
 //! |---|---|
 //! | [`plant`] | the [`plant::Plant`] trait a model implements |
 //! | [`feed`] | [`feed::Feed`]: plant inputs driven as functions of time, exact between ticks |
+//! | [`source`] | constant, step, ramp, sine and table sources; [`source::Sources`] drives named inputs with them |
+//! | [`table`] | a signal against time from CSV, linearly interpolated; errors name file, row and column |
+//! | [`model_plant`] | any compiled bond-graph `Model` as a plant, with its energy and power balance |
 //! | [`metrics`] | trace metrics by name (generic kinds; the vehicle's catalogue is in `bondsim-drive`), never NaN: n/a with a reason |
 //! | [`sensor`] | per-signal sensor pipelines: lag, delay, sample-and-hold, bias, noise, quantisation |
 //! | [`controller`] | the [`controller::Controller`] trait, named signal slots, a PI law |
 //! | [`runner`] | the closed loop, [`runner::Simulation`] |
+//! | [`run_file`] | run files: how to simulate a model (duration, integrator, sources per input, initial states, trace) |
 //! | [`trace`] | results as named columns, CSV |
 //! | [`error`] | shared error types |
 //!
@@ -72,7 +76,11 @@ pub mod controller;
 pub mod error;
 pub mod feed;
 pub mod metrics;
+pub mod model_plant;
 pub mod plant;
+pub mod run_file;
 pub mod runner;
 pub mod sensor;
+pub mod source;
+pub mod table;
 pub mod trace;

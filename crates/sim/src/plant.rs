@@ -24,6 +24,33 @@ pub trait Plant {
     fn derivatives(&mut self, t: f64, x: &[f64], u: &[f64], dx: &mut [f64]);
     /// y = g(t, x, u); allocation-free.
     fn outputs(&mut self, t: f64, x: &[f64], u: &[f64], y: &mut [f64]);
+
+    /// Units of the states, in the order of `x` (empty: not known).
+    fn state_units(&self) -> &[String] {
+        &[]
+    }
+    /// Units of the inputs, in the order of `u` (empty: not known).
+    fn input_units(&self) -> &[String] {
+        &[]
+    }
+    /// Units of the outputs, in the order of `y` (empty: not known).
+    fn output_units(&self) -> &[String] {
+        &[]
+    }
+
+    /// Names of extra signals the plant can compute for the trace only
+    /// (stored energy, power balance, ...). Default none.
+    fn extra_names(&self) -> &[String] {
+        &[]
+    }
+    /// Units of [`Plant::extra_names`] (empty: not known).
+    fn extra_units(&self) -> &[String] {
+        &[]
+    }
+    /// Writes the extra signals at `(t, x, u)`, in the order of
+    /// [`Plant::extra_names`]. Called only at trace rows that record one of
+    /// them, so it may be slower than the two evaluations above.
+    fn extras(&mut self, _t: f64, _x: &[f64], _u: &[f64], _out: &mut [f64]) {}
 }
 
 /// Which list of a plant a name is looked up in (for error messages).

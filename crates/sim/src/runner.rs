@@ -41,7 +41,8 @@ pub struct OutputSpec {
     pub interval: f64,
     /// Column names. Each is looked up, in this order, among: `t`, the
     /// plant outputs (true values), the plant inputs (as applied), the
-    /// signals the feeds offer, and `measured_<signal>` (a measurement as
+    /// plant states, the signals the feeds offer, the plant's extras
+    /// ([`Plant::extra_names`]), and `measured_<signal>` (a measurement as
     /// the controllers saw it). Empty (the default): `t`, then every plant
     /// output.
     pub columns: Vec<String>,
@@ -146,6 +147,9 @@ enum Column {
     Time,
     Output(usize),
     Input(usize),
+    State(usize),
+    /// A plant extra ([`Plant::extras`]).
+    Extra(usize),
     /// A feed signal: its slot among the measurements (true value).
     Signal(usize),
     Measured(usize),
@@ -204,7 +208,11 @@ pub struct Simulation<P: Plant> {
     integrator: AnyIntegrator,
     columns: Vec<Column>,
     column_names: Vec<String>,
+    column_units: Vec<String>,
     row: Vec<f64>,
+    /// Plant extras at the current trace row.
+    extra: Vec<f64>,
+    wants_extras: bool,
     n_ticks: u64,
     out_every: u64,
 }
@@ -403,8 +411,12 @@ impl<P: Plant> Simulation<P> {
                 Column::Output(j)
             } else if let Some(j) = in_names.iter().position(|n| n == name) {
                 Column::Input(j)
+            } else if let Some(j) = plant.state_names().iter().position(|n| n == name) {
+                Column::State(j)
             } else if let Some(j) = meas.names()[meas_t + 1..].iter().position(|n| n == name) {
                 Column::Signal(meas_t + 1 + j)
+            } else if let Some(j) = plant.extra_names().iter().position(|n| n == name) {
+                Column::Extra(j)
             } else if let Some(j) = name
                 .strip_prefix("measured_")
                 .and_then(|m| meas.names().iter().position(|n| n == m))
@@ -414,7 +426,9 @@ impl<P: Plant> Simulation<P> {
                 let mut avail = vec!["t".to_string()];
                 avail.extend(out_names.iter().cloned());
                 avail.extend(in_names.iter().cloned());
+                avail.extend(plant.state_names().iter().cloned());
                 avail.extend(signal_names.iter().cloned());
+                avail.extend(plant.extra_names().iter().cloned());
                 avail.push("measured_<signal>".into());
                 return Err(SetupError::MissingSignal {
                     part: "trace".into(),
@@ -429,7 +443,13 @@ impl<P: Plant> Simulation<P> {
 
         let integrator = AnyIntegrator::new(&config.integrator, n_x)
             .map_err(|source| SimError::Integrator { t: 0.0, source })?;
+        let column_units = column_units(&plant, &columns, &feeds, &feed_signals, meas_t);
+        let n_extra = plant.extra_names().len();
+        let wants_extras = columns.iter().any(|c| matches!(c, Column::Extra(_)));
         Ok(Self {
+            extra: vec![0.0; n_extra],
+            wants_extras,
+            column_units,
             x: x0.clone(),
             u: vec![0.0; in_names.len()],
             y: vec![0.0; out_names.len()],
@@ -463,6 +483,18 @@ impl<P: Plant> Simulation<P> {
     /// The settings.
     pub fn config(&self) -> &SimConfig {
         &self.config
+    }
+
+    /// The names of the trace columns, in order.
+    pub fn column_names(&self) -> &[String] {
+        &self.column_names
+    }
+
+    /// The unit of each trace column, in order (`s` for `t`; a plant
+    /// signal's or feed signal's unit as they state it; `measured_<x>` that
+    /// of `<x>`; empty where not known).
+    pub fn column_units(&self) -> &[String] {
+        &self.column_units
     }
 
     /// The feeds, in the order given to [`Simulation::new`].
@@ -604,16 +636,57 @@ impl<P: Plant> Simulation<P> {
     }
 
     fn record(&mut self, t: f64, trace: &mut Trace) {
+        if self.wants_extras {
+            self.plant.extras(t, &self.x, &self.u, &mut self.extra);
+        }
         for (v, col) in self.row.iter_mut().zip(&self.columns) {
             *v = match *col {
                 Column::Time => t,
                 Column::Output(j) => self.y[j],
                 Column::Input(j) => self.u[j],
+                Column::State(j) => self.x[j],
+                Column::Extra(j) => self.extra[j],
                 Column::Signal(j) | Column::Measured(j) => self.meas.values()[j],
             };
         }
         trace.push_row(&self.row);
     }
+}
+
+/// The unit of each column (see [`Simulation::column_units`]).
+fn column_units<P: Plant>(
+    plant: &P,
+    columns: &[Column],
+    feeds: &[Box<dyn Feed>],
+    feed_signals: &[(usize, usize)],
+    meas_t: usize,
+) -> Vec<String> {
+    let pick = |units: &[String], j: usize| units.get(j).cloned().unwrap_or_default();
+    let measurement_unit = |j: usize| -> String {
+        if j < meas_t {
+            return pick(plant.output_units(), j);
+        }
+        if j == meas_t {
+            return "s".into();
+        }
+        for (f, &(start, len)) in feeds.iter().zip(feed_signals) {
+            if (start..start + len).contains(&j) {
+                return pick(&f.signal_units(), j - start);
+            }
+        }
+        String::new()
+    };
+    columns
+        .iter()
+        .map(|c| match *c {
+            Column::Time => "s".into(),
+            Column::Output(j) => pick(plant.output_units(), j),
+            Column::Input(j) => pick(plant.input_units(), j),
+            Column::State(j) => pick(plant.state_units(), j),
+            Column::Extra(j) => pick(plant.extra_units(), j),
+            Column::Signal(j) | Column::Measured(j) => measurement_unit(j),
+        })
+        .collect()
 }
 
 fn feed_label(i: usize, f: &dyn Feed) -> String {
