@@ -1,6 +1,6 @@
 //! Subcommand groups, one file each: `model` inspects a model file or the
-//! built-in vehicle, `run` runs a scenario, `simulate` any model file, `demo` the paper's
-//! demonstration.
+//! built-in vehicle, `run` runs a scenario, `simulate` any model file,
+//! `sweep` many runs, `demo` the paper's demonstration.
 
 pub mod demo;
 pub mod model;
