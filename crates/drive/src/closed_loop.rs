@@ -218,6 +218,28 @@ impl Feed for DriverFeed {
         self.profile.breakpoints()
     }
 
+    fn varies_on(&self, ta: f64, tb: f64) -> bool {
+        self.profile.rate_varies_on(ta, tb)
+    }
+
+    fn hidden_within(&self, ta: f64, tb: f64) -> bool {
+        self.profile.transition_within(ta, tb)
+    }
+
+    fn write_mean_inputs(&self, ta: f64, tb: f64, u: &mut [f64]) {
+        // The profile's part exactly; the follower's correction and the
+        // speed hold are held over the tick anyway.
+        let rate = self.profile.mean_rate(ta, tb);
+        u[self.rate_in] = if self.follower.is_some() {
+            rate + self.held_rate
+        } else {
+            rate
+        };
+        if let Some(s) = &self.speed {
+            s.write_inputs(u);
+        }
+    }
+
     fn signals(&self) -> Vec<String> {
         DRIVER_SIGNALS.iter().map(|s| s.to_string()).collect()
     }

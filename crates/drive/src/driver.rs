@@ -325,6 +325,60 @@ impl SteerProfile {
         matches!(self.kind, Kind::SineWithDwell { .. }).then(|| self.breakpoints[3])
     }
 
+    /// The mean rate over `[ta, tb]` \[rad/s\]: `(angle(tb) - angle(ta)) /
+    /// (tb - ta)`, the exact integral of the rate over the interval divided
+    /// by its length (0 for an empty interval). Fed as a constant over an
+    /// integration step, it makes the integrated hand-wheel angle exact at
+    /// the step's end whatever the step, even across a transition shorter
+    /// than the step.
+    pub fn mean_rate(&self, ta: f64, tb: f64) -> f64 {
+        let dt = tb - ta;
+        if dt > 0.0 {
+            (self.angle(tb) - self.angle(ta)) / dt
+        } else {
+            0.0
+        }
+    }
+
+    /// Whether the rate changes anywhere within `(ta, tb)`: the interval
+    /// overlaps a step's transition (even one shorter than the resolution
+    /// of `t`, where the angle jumps at `start`), a running sine, sine with
+    /// dwell or sweep. Ramps, constant rates and tables have a constant
+    /// rate between breakpoints.
+    pub fn rate_varies_on(&self, ta: f64, tb: f64) -> bool {
+        match &self.kind {
+            Kind::None | Kind::Ramp { .. } | Kind::Table { .. } => false,
+            Kind::Step {
+                start, transition, ..
+            } => tb > *start && (ta < start + transition || ta == *start),
+            Kind::Sine { start, .. } => tb > *start,
+            Kind::SineWithDwell {
+                start,
+                frequency,
+                dwell,
+                ..
+            } => tb > *start && ta < start + 1.0 / frequency + dwell,
+            Kind::Chirp {
+                start, duration, ..
+            } => tb > *start && ta < start + duration,
+        }
+    }
+
+    /// Whether a step's whole transition (or a whole ramp) lies within
+    /// `[ta, tb]` (`tb > start`): then no pointwise evaluation inside the
+    /// interval sees it, and only its mean rate integrates it.
+    pub fn transition_within(&self, ta: f64, tb: f64) -> bool {
+        match &self.kind {
+            Kind::Step {
+                start, transition, ..
+            } => ta <= *start && tb > *start && start + transition <= tb,
+            Kind::Ramp {
+                start, duration, ..
+            } => ta <= *start && tb > *start && start + duration <= tb,
+            _ => false,
+        }
+    }
+
     /// Times \[s\], ascending, at which the rate is not smooth.
     pub fn breakpoints(&self) -> &[f64] {
         match &self.kind {
@@ -333,9 +387,19 @@ impl SteerProfile {
         }
     }
 
-    /// Hand-wheel angle \[rad\] at `t` \[s\].
+    /// Hand-wheel angle \[rad\] at `t` \[s\]; 0 up to and including
+    /// `start`, so a ramp or transition shorter than the resolution of `t`
+    /// is a jump just after `start` (and [`SteerProfile::mean_rate`] over
+    /// an interval from `start` on integrates it).
     pub fn angle(&self, t: f64) -> f64 {
-        self.eval(t, t).0
+        match &self.kind {
+            Kind::Ramp { start, .. } | Kind::Step { start, .. } | Kind::Sine { start, .. }
+                if t <= *start =>
+            {
+                0.0
+            }
+            _ => self.eval(t, t).0,
+        }
     }
 
     /// Hand-wheel rate \[rad/s\] at `t` \[s\] (right-continuous at breakpoints).
@@ -432,11 +496,13 @@ impl SteerProfile {
                 if piece_time < start {
                     (0.0, 0.0)
                 } else if piece_time < start + transition {
-                    let w = std::f64::consts::PI / transition;
-                    let a = w * (t - start);
+                    // In terms of tau = (t - start) / T in [0, 1], so a
+                    // transition as short as 5e-324 s gives no 0 * inf.
+                    let tau = ((t - start) / transition).clamp(0.0, 1.0);
+                    let a = std::f64::consts::PI * tau;
                     (
                         0.5 * amplitude * (1.0 - a.cos()),
-                        0.5 * amplitude * w * a.sin(),
+                        0.5 * amplitude * std::f64::consts::PI * a.sin() / transition,
                     )
                 } else {
                     (amplitude, 0.0)

@@ -56,7 +56,7 @@ use thiserror::Error;
 use bondsim_ode::{IntegratorKind, IntegratorSettings};
 use bondsim_sim::controller::{Controller, Passive};
 use bondsim_sim::error::{ParamError, integer_ratio};
-use bondsim_sim::runner::{SensorSuite, SimConfig};
+use bondsim_sim::runner::{SensorSuite, SimConfig, check_size};
 use bondsim_sim::sensor::SensorConfig;
 
 use crate::closed_loop::standard_output;
@@ -88,10 +88,13 @@ pub enum ScenarioError {
         message: String,
     },
     /// A value out of range, a missing key, or a key that does not apply.
-    #[error("{file}: `{key}`: expected {expected}, found {found}")]
+    #[error("{file}{}: `{key}`: expected {expected}, found {found}", line.map(|l| format!(":{l}")).unwrap_or_default())]
     Invalid {
         /// The file.
         file: String,
+        /// 1-based line of the key (or of its table when the key is not in
+        /// the file), when known.
+        line: Option<usize>,
         /// Dotted key path, e.g. `sim.duration`.
         key: String,
         /// What a valid value looks like.
@@ -373,6 +376,65 @@ pub struct Scenario {
     /// The file it was read from, if any.
     #[serde(skip)]
     pub source: Option<PathBuf>,
+    /// Line of every key and table header written in the text, by dotted
+    /// path (empty for a scenario built in code).
+    #[serde(skip)]
+    pub lines: KeyLines,
+}
+
+/// 1-based lines of the keys of a TOML text, by dotted path (`sim`,
+/// `sim.duration`, `sensors.yaw_rate.delay`).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct KeyLines(BTreeMap<String, usize>);
+
+impl KeyLines {
+    /// Every key of `text` (which must parse as TOML; otherwise empty).
+    pub fn of(text: &str) -> Self {
+        let mut map = BTreeMap::new();
+        if let Ok(doc) = toml::de::DeTable::parse(text) {
+            let starts: Vec<usize> = std::iter::once(0)
+                .chain(text.match_indices('\n').map(|(i, _)| i + 1))
+                .collect();
+            let line = |offset: usize| starts.partition_point(|&s| s <= offset);
+            fn walk(
+                t: &toml::de::DeTable<'_>,
+                prefix: &str,
+                line: &dyn Fn(usize) -> usize,
+                map: &mut BTreeMap<String, usize>,
+            ) {
+                for (k, v) in t.iter() {
+                    let path = if prefix.is_empty() {
+                        k.get_ref().to_string()
+                    } else {
+                        format!("{prefix}.{}", k.get_ref())
+                    };
+                    map.insert(path.clone(), line(k.span().start));
+                    if let toml::de::DeValue::Table(inner) = v.get_ref() {
+                        walk(inner, &path, line, map);
+                    }
+                }
+            }
+            walk(doc.get_ref(), "", &line, &mut map);
+        }
+        Self(map)
+    }
+
+    /// The line of `key`, or of the nearest enclosing table written in the
+    /// text.
+    pub fn line(&self, key: &str) -> Option<usize> {
+        let mut k = key;
+        loop {
+            if let Some(&l) = self.0.get(k) {
+                return Some(l);
+            }
+            k = &k[..k.rfind('.')?];
+        }
+    }
+
+    /// Whether `key` (a key or a table) is written in the text.
+    pub fn has(&self, key: &str) -> bool {
+        self.0.contains_key(key)
+    }
 }
 
 /// Everything [`crate::closed_loop::from_parts`] needs besides the
@@ -415,12 +477,14 @@ impl std::fmt::Debug for ScenarioParts {
 
 struct Ctx<'a> {
     file: &'a str,
+    lines: &'a KeyLines,
 }
 
 impl Ctx<'_> {
     fn invalid(&self, key: &str, expected: &str, found: impl ToString) -> ScenarioError {
         ScenarioError::Invalid {
             file: self.file.to_string(),
+            line: self.lines.line(key),
             key: key.to_string(),
             expected: expected.to_string(),
             found: found.to_string(),
@@ -456,10 +520,11 @@ impl Ctx<'_> {
 impl Scenario {
     /// Parses and validates TOML `text`; `file` names it in errors.
     pub fn parse_str(text: &str, file: &str) -> Result<Self, ScenarioError> {
-        let sc: Scenario = toml::from_str(text).map_err(|e| ScenarioError::Parse {
+        let mut sc: Scenario = toml::from_str(text).map_err(|e| ScenarioError::Parse {
             file: file.to_string(),
-            message: e.to_string().trim_end().to_string(),
+            message: plain_message(e.to_string().trim_end()),
         })?;
+        sc.lines = KeyLines::of(text);
         sc.validate_as(file)?;
         Ok(sc)
     }
@@ -504,7 +569,10 @@ impl Scenario {
     }
 
     fn validate_as(&self, file: &str) -> Result<(), ScenarioError> {
-        let cx = Ctx { file };
+        let cx = Ctx {
+            file,
+            lines: &self.lines,
+        };
         self.settings(&cx)?;
         self.steer_profile(&cx)?;
         self.road_params(&cx)?;
@@ -541,6 +609,35 @@ impl Scenario {
             max_steps: s.max_steps,
         };
         settings.validate().map_err(|e| cx.param("sim", e.into()))?;
+        let size = SimConfig {
+            duration,
+            tick,
+            integrator: settings,
+            output: standard_output(self.output.interval, &self.output.columns),
+            ..SimConfig::default()
+        };
+        check_size(&size, 0).map_err(|e| {
+            if e.key == "duration" && duration <= 1e5 {
+                // A plausible duration: the tick (or the step it defaults
+                // to) is what is too small.
+                let key = if s.tick.is_some() {
+                    "sim.tick"
+                } else {
+                    "sim.step"
+                };
+                return cx.invalid(
+                    key,
+                    "a control tick of at least sim.duration / 1e8 (the tick defaults to sim.step)",
+                    tick,
+                );
+            }
+            let prefix = if e.key.starts_with("output") {
+                ""
+            } else {
+                "sim"
+            };
+            cx.param(prefix, e)
+        })?;
         let v = self.initial.speed;
         if !(v.is_finite() && v >= 0.0) {
             return Err(cx.invalid("initial.speed", "a finite speed >= 0 m/s", v));
@@ -607,8 +704,10 @@ impl Scenario {
                 key,
                 expected,
                 found,
+                ..
             } if key == "driver.steer.amplitude" => ScenarioError::Invalid {
                 file,
+                line: self.lines.line("driver.steer.amplitude_deg"),
                 key: "driver.steer.amplitude_deg".into(),
                 expected,
                 found,
@@ -724,18 +823,28 @@ impl Scenario {
                 ))
             }
         };
-        c.skyhook
-            .validate()
-            .map_err(|e| cx.param("control.skyhook", e))?;
-        c.steer
-            .validate()
-            .map_err(|e| cx.param("control.steer", e))?;
-        c.brake
-            .validate()
-            .map_err(|e| cx.param("control.brake", e))?;
-        period_ok("control.skyhook", c.skyhook.period)?;
-        period_ok("control.steer", c.steer.period)?;
-        period_ok("control.brake", c.brake.period)?;
+        // Only the controllers the run uses, or whose table the file writes,
+        // are checked: the default period of an unused controller must not
+        // fail a run with another tick.
+        let written = |k: &str| self.lines.has(k);
+        if c.suspension == SuspensionMode::Skyhook || written("control.skyhook") {
+            c.skyhook
+                .validate()
+                .map_err(|e| cx.param("control.skyhook", e))?;
+            period_ok("control.skyhook", c.skyhook.period)?;
+        }
+        if c.yaw == YawMode::Steer || written("control.steer") {
+            c.steer
+                .validate()
+                .map_err(|e| cx.param("control.steer", e))?;
+            period_ok("control.steer", c.steer.period)?;
+        }
+        if c.yaw == YawMode::Brake || written("control.brake") {
+            c.brake
+                .validate()
+                .map_err(|e| cx.param("control.brake", e))?;
+            period_ok("control.brake", c.brake.period)?;
+        }
         Ok(())
     }
 
@@ -744,13 +853,17 @@ impl Scenario {
         if let Some(a) = self.road.rms_cg_acceleration {
             return Err(ScenarioError::Invalid {
                 file: self.label(),
+                line: self.lines.line("road.rms_cg_acceleration"),
                 key: "road.rms_cg_acceleration".into(),
                 expected: "a plant to calibrate the road against (run the scenario with `bondsim run`, or build it with vehicle_plant::simulation_from_scenario)".into(),
                 found: a.to_string(),
             });
         }
         let label = self.label();
-        let cx = Ctx { file: &label };
+        let cx = Ctx {
+            file: &label,
+            lines: &self.lines,
+        };
         self.validate_as(&label)?;
         geometry.validate().map_err(|e| cx.param("vehicle", e))?;
         let (duration, tick, integrator) = self.settings(&cx)?;
@@ -801,6 +914,27 @@ impl Scenario {
             initial_speed: speed,
         })
     }
+}
+
+/// A TOML/serde message without Rust type names: `expected struct
+/// SensorConfig` becomes `expected a table of keys`, `expected a sequence`
+/// `expected an array`, `expected a map` `expected a table`.
+fn plain_message(msg: &str) -> String {
+    let mut out = String::with_capacity(msg.len());
+    let mut rest = msg;
+    while let Some(i) = rest.find("expected struct ") {
+        out.push_str(&rest[..i]);
+        out.push_str("expected a table of keys");
+        rest = &rest[i + "expected struct ".len()..];
+        let end = rest
+            .find(|c: char| !(c.is_alphanumeric() || c == '_'))
+            .unwrap_or(rest.len());
+        rest = &rest[end..];
+    }
+    out.push_str(rest);
+    out.replace("expected a sequence", "expected an array")
+        .replace("expected a map", "expected a table")
+        .replace("expected a borrowed string", "expected a string")
 }
 
 #[cfg(test)]

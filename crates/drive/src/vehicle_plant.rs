@@ -8,6 +8,7 @@ use bondsim_vehicle::params::VehicleParams;
 use bondsim_vehicle::{Vehicle, VehicleError};
 use thiserror::Error;
 
+use bondsim_sim::error::SetupError;
 use bondsim_sim::plant::Plant;
 use bondsim_sim::runner::{SimError, Simulation};
 
@@ -204,6 +205,7 @@ pub fn calibrate_road(scenario: &Scenario, target: f64) -> Result<(f64, f64), Ru
     let invalid = |expected: &str, found: String| {
         RunSetupError::Scenario(ScenarioError::Invalid {
             file: file.clone(),
+            line: scenario.lines.line("road.rms_cg_acceleration"),
             key: "road.rms_cg_acceleration".into(),
             expected: expected.into(),
             found,
@@ -270,7 +272,29 @@ pub fn simulation_from_scenario(
     let plant = VehiclePlant::new(Vehicle::new(params)?);
     let parts = scenario.build(&plant.geometry())?;
     let x0 = plant.initial_state(parts.initial_speed);
-    Ok(from_parts(plant, x0, parts)?)
+    from_parts(plant, x0, parts).map_err(|e| match e {
+        // Name the scenario's file and line for a sensor on no output.
+        SimError::Setup(SetupError::UnknownSensorSignal {
+            suggestion,
+            name,
+            available,
+        }) => {
+            let key = format!("sensors.{name}");
+            RunSetupError::Scenario(ScenarioError::Invalid {
+                file: scenario
+                    .source
+                    .as_ref()
+                    .map_or_else(|| "<scenario>".to_string(), |p| p.display().to_string()),
+                line: scenario.lines.line(&key),
+                key,
+                expected: format!(
+                    "a sensor on a vehicle output{suggestion} (outputs: {available})"
+                ),
+                found: format!("`{name}`"),
+            })
+        }
+        e => RunSetupError::Sim(e),
+    })
 }
 
 /// [`simulation_from_scenario`] for a scenario file.

@@ -131,7 +131,7 @@ impl fmt::Display for IntegratorError {
             ),
             Self::StepSizeTooSmall { t, h } => write!(
                 f,
-                "step size {h} s too small at t = {t} s (the problem may be stiff or singular)"
+                "step size {h} s too small at t = {t} s: the error tolerances (rtol, atol) cannot be met at this precision, or the problem is stiff or singular"
             ),
             Self::NonFinite { t } => write!(f, "state became non-finite at t = {t} s"),
             Self::Singular { t } => write!(f, "singular iteration matrix at t = {t} s"),

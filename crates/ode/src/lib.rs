@@ -74,6 +74,10 @@ pub struct IntegratorStats {
     pub jacobians: u64,
 }
 
+/// Smallest relative tolerance accepted: 50 times the double-precision
+/// unit round-off. Below it no step size can meet the tolerance.
+pub const MIN_RTOL: f64 = 1e-14;
+
 /// Which method the runner uses.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum IntegratorKind {
@@ -162,6 +166,13 @@ impl IntegratorSettings {
     pub fn validate(&self) -> Result<(), SettingError> {
         positive("step", self.step)?;
         positive("rtol", self.rtol)?;
+        if self.rtol < MIN_RTOL {
+            return Err(SettingError::new(
+                "rtol",
+                "at least 1e-14 (double precision resolves about 2e-16 relative; a tighter tolerance cannot be met)",
+                self.rtol,
+            ));
+        }
         positive("atol", self.atol)?;
         positive_or_inf("max_step", self.max_step)?;
         if self.max_steps == 0 {
@@ -261,7 +272,24 @@ pub(crate) fn error_norm(err: &[f64], a: &[f64], b: &[f64], rtol: f64, atol: f64
         let r = e / sc;
         sum += r * r;
     }
-    (sum / n).sqrt()
+    if sum.is_finite() {
+        return (sum / n).sqrt();
+    }
+    // The squares overflowed (tolerances far tighter than the error, e.g.
+    // atol = 1e-300): scale by the largest ratio, so a finite error stays
+    // finite and is reported as a tolerance that cannot be met rather than
+    // as a non-finite state.
+    let ratios = err
+        .iter()
+        .zip(a)
+        .zip(b)
+        .map(|((e, x0), x1)| (e / (atol + rtol * x0.abs().max(x1.abs()))).abs());
+    let m = ratios.clone().fold(0.0, f64::max);
+    if !m.is_finite() {
+        return f64::INFINITY;
+    }
+    let sum: f64 = ratios.map(|r| (r / m) * (r / m)).sum();
+    m * (sum / n).sqrt()
 }
 
 /// Step-size safety factor of the adaptive methods.

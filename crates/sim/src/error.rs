@@ -154,8 +154,12 @@ pub enum SetupError {
         second: String,
     },
     /// A sensor was configured for a signal the plant does not output.
-    #[error("a sensor is configured for `{name}`, which the plant does not output ({available})")]
+    #[error(
+        "a sensor is configured for `{name}`, which the plant does not output{suggestion} (outputs: {available})"
+    )]
     UnknownSensorSignal {
+        /// `; did you mean `x`?`, or empty.
+        suggestion: String,
         /// The configured signal name.
         name: String,
         /// The plant's output names, comma separated.
@@ -172,6 +176,41 @@ pub enum SetupError {
     /// A bad parameter (period not a multiple of the tick, ...).
     #[error(transparent)]
     Param(#[from] ParamError),
+}
+
+/// The name among `candidates` closest to `name` by edit distance (after
+/// ignoring case and `_`), if it is close enough to be a likely typo: at
+/// most 2 edits, or a third of the name's length.
+pub fn did_you_mean<'a>(name: &str, candidates: &'a [String]) -> Option<&'a str> {
+    let norm = |s: &str| -> Vec<char> {
+        s.chars()
+            .filter(|c| *c != '_' && *c != '-')
+            .map(|c| c.to_ascii_lowercase())
+            .collect()
+    };
+    let a = norm(name);
+    let limit = 2.max(a.len() / 3);
+    candidates
+        .iter()
+        .map(|c| (edit_distance(&a, &norm(c)), c))
+        .filter(|(d, _)| *d <= limit)
+        .min_by_key(|(d, _)| *d)
+        .map(|(_, c)| c.as_str())
+}
+
+/// Levenshtein distance between two character sequences.
+fn edit_distance(a: &[char], b: &[char]) -> usize {
+    let mut prev: Vec<usize> = (0..=b.len()).collect();
+    let mut cur = vec![0; b.len() + 1];
+    for (i, ca) in a.iter().enumerate() {
+        cur[0] = i + 1;
+        for (j, cb) in b.iter().enumerate() {
+            let sub = prev[j] + usize::from(ca != cb);
+            cur[j + 1] = sub.min(prev[j + 1] + 1).min(cur[j] + 1);
+        }
+        std::mem::swap(&mut prev, &mut cur);
+    }
+    prev[b.len()]
 }
 
 /// Formats a list of names for an error message (`none` when empty).

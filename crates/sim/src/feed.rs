@@ -53,6 +53,31 @@ pub trait Feed: Send {
         &[]
     }
 
+    /// Whether its inputs change within `(ta, tb)` \[s\] (a piece between
+    /// breakpoints). The loop then holds them at their mean over each
+    /// fixed integration step ([`Feed::write_mean_inputs`]) so that a
+    /// fixed-step method integrates them exactly. Default false: the inputs
+    /// are smooth enough to evaluate at the stage times.
+    fn varies_on(&self, _ta: f64, _tb: f64) -> bool {
+        false
+    }
+
+    /// Whether a whole event of its inputs (a transition shorter than the
+    /// loop's breakpoint resolution) lies inside `[ta, tb]`, where no
+    /// stage time sees it. The loop then holds the inputs at their mean
+    /// over the piece, with any method. Default false.
+    fn hidden_within(&self, _ta: f64, _tb: f64) -> bool {
+        false
+    }
+
+    /// Writes into `u` the mean of its inputs over `[ta, tb]`: their exact
+    /// integral over the interval divided by its length. Default: the
+    /// inputs at the midpoint (exact for inputs linear in time).
+    fn write_mean_inputs(&self, ta: f64, tb: f64, u: &mut [f64]) {
+        let mid = 0.5 * (ta + tb);
+        self.write_inputs(mid, mid, u);
+    }
+
     /// Reads the true plant outputs `y` at the tick `t` \[s\]. Default:
     /// nothing.
     fn observe(&mut self, _t: f64, _y: &[f64]) {}

@@ -23,7 +23,8 @@ use std::collections::BTreeMap;
 use thiserror::Error;
 
 use bondsim_ode::{
-    AnyIntegrator, Integrator, IntegratorError, IntegratorSettings, IntegratorStats, OdeSystem,
+    AnyIntegrator, Integrator, IntegratorError, IntegratorKind, IntegratorSettings,
+    IntegratorStats, OdeSystem,
 };
 
 use crate::controller::{Commands, Controller, Measurements};
@@ -32,6 +33,61 @@ use crate::feed::{Feed, PlantSignals};
 use crate::plant::Plant;
 use crate::sensor::{Sensor, SensorConfig, stream_of};
 use crate::trace::Trace;
+
+/// Most control ticks in one run (`duration / tick`): 1e8, about 28 hours
+/// of simulated time at the default 1 ms tick. A longer run is almost
+/// surely a typo (`duration = 1e9`), and its trace would not fit in memory.
+pub const MAX_TICKS: u64 = 100_000_000;
+
+/// Most values (rows x columns) one trace may hold: 1.25e8, 1 GB of `f64`.
+/// The trace grows as the run goes; this bound is checked at set-up, so an
+/// oversized run fails at once instead of after hours.
+pub const MAX_TRACE_VALUES: u64 = 125_000_000;
+
+/// Checks that a run of `config` is of a size a computer can do: at most
+/// [`MAX_TICKS`] ticks, a trace of at most [`MAX_TRACE_VALUES`] values
+/// (counting `columns` columns when `config.output.columns` is empty), and
+/// (RK4) at most `max_steps` steps per tick. Keys: `duration`, `step`,
+/// `output.interval`. [`Simulation::new`] calls it; scenario files call it
+/// to name the file's keys.
+pub fn check_size(config: &SimConfig, columns: usize) -> Result<(), ParamError> {
+    let ticks = ((config.duration / config.tick) - 1e-9).ceil().max(1.0);
+    if ticks.is_nan() || ticks > MAX_TICKS as f64 {
+        return Err(ParamError::new(
+            "duration",
+            "at most 1e8 control ticks (duration / tick); shorten the run or lengthen the tick",
+            config.duration,
+        ));
+    }
+    let columns = if config.output.columns.is_empty() {
+        columns
+    } else {
+        config.output.columns.len()
+    };
+    if let Some(every) = integer_ratio(config.output.interval, config.tick) {
+        let rows = ticks as u64 / every as u64 + 2;
+        if rows.saturating_mul(columns as u64) > MAX_TRACE_VALUES {
+            return Err(ParamError::new(
+                "output.interval",
+                "a trace of at most 1.25e8 values (rows x columns, 1 GB): a longer interval, fewer columns or a shorter run",
+                config.output.interval,
+            ));
+        }
+    }
+    if config.integrator.kind == IntegratorKind::Rk4 {
+        // RK4 takes ceil(tick / step) steps per tick; bound them like the
+        // adaptive methods' steps (`max_steps` per call).
+        let per_tick = (config.tick / config.integrator.step).ceil();
+        if per_tick.is_nan() || per_tick > config.integrator.max_steps as f64 {
+            return Err(ParamError::new(
+                "step",
+                "a step giving at most max_steps (default 100000) RK4 steps per control tick",
+                config.integrator.step,
+            ));
+        }
+    }
+    Ok(())
+}
 
 /// What the trace records.
 #[derive(Debug, Clone, PartialEq)]
@@ -197,6 +253,8 @@ pub struct Simulation<P: Plant> {
     feed_signals: Vec<(usize, usize)>,
     /// Every feed's breakpoints, merged and ascending.
     breakpoints: Vec<f64>,
+    /// Per feed: held at its mean over the current integration piece.
+    feed_mean: Vec<bool>,
     controllers: Vec<Box<dyn Controller>>,
     /// Ticks between updates; 0 = only at t = 0.
     every: Vec<u64>,
@@ -274,6 +332,7 @@ impl<P: Plant> Simulation<P> {
         positive("duration", config.duration)?;
         positive("tick", config.tick)?;
         config.integrator.validate().map_err(ParamError::from)?;
+        check_size(&config, plant.output_names().len() + 1)?;
         let n_ticks = ((config.duration / config.tick) - 1e-9).ceil().max(1.0) as u64;
         let out_every = integer_ratio(config.output.interval, config.tick).ok_or_else(|| {
             ParamError::new(
@@ -357,6 +416,9 @@ impl<P: Plant> Simulation<P> {
         for (name, cfg) in &sensors {
             let j = out_names.iter().position(|n| n == name).ok_or_else(|| {
                 SetupError::UnknownSensorSignal {
+                    suggestion: crate::error::did_you_mean(name, &out_names)
+                        .map(|m| format!("; did you mean `{m}`?"))
+                        .unwrap_or_default(),
                     name: name.clone(),
                     available: list(&out_names),
                 }
@@ -441,6 +503,7 @@ impl<P: Plant> Simulation<P> {
             columns.push(col);
         }
 
+        let n_feeds = feeds.len();
         let integrator = AnyIntegrator::new(&config.integrator, n_x)
             .map_err(|source| SimError::Integrator { t: 0.0, source })?;
         let column_units = column_units(&plant, &columns, &feeds, &feed_signals, meas_t);
@@ -460,6 +523,7 @@ impl<P: Plant> Simulation<P> {
             x0,
             commands_of,
             feeds,
+            feed_mean: vec![false; n_feeds],
             feed_signals,
             breakpoints,
             controllers,
@@ -584,6 +648,8 @@ impl<P: Plant> Simulation<P> {
             let mut ta = t;
             let bps = &self.breakpoints;
             let mut bi = 0;
+            let fixed_step = (self.config.integrator.kind == IntegratorKind::Rk4)
+                .then_some(self.config.integrator.step);
             loop {
                 while bi < bps.len() && bps[bi] <= ta + eps {
                     bi += 1;
@@ -593,16 +659,48 @@ impl<P: Plant> Simulation<P> {
                 } else {
                     t_next
                 };
-                let mut sys = Closed {
-                    plant: &mut self.plant,
-                    u: &mut self.u,
-                    feeds: &self.feeds,
-                    piece: 0.5 * (ta + tb),
-                    dim: self.x.len(),
-                };
-                self.integrator
-                    .integrate(&mut sys, ta, tb, &mut self.x)
-                    .map_err(|source| SimError::Integrator { t, source })?;
+                // A feed's inputs are evaluated at each stage time where
+                // the integrator resolves them; where they vary within a
+                // fixed (RK4) step, or where a whole event of theirs lies
+                // inside the piece (a transition shorter than the
+                // breakpoint resolution), they are held at their exact
+                // mean over each step instead (their analytic integral),
+                // so the integrated inputs are exact at every step's end.
+                let mid = 0.5 * (ta + tb);
+                let mut n_sub = 1usize;
+                let mut any_mean = false;
+                for (f, mean) in self.feeds.iter().zip(self.feed_mean.iter_mut()) {
+                    let hidden = f.hidden_within(ta, tb);
+                    let varies = f.varies_on(ta, tb);
+                    *mean = hidden || (varies && fixed_step.is_some());
+                    any_mean |= *mean;
+                    if let (Some(h), true, false) = (fixed_step, varies, hidden) {
+                        n_sub = n_sub.max(((tb - ta) / h).ceil().max(1.0) as usize);
+                    }
+                }
+                for j in 0..n_sub {
+                    let frac = |i: usize| ta + (tb - ta) * i as f64 / n_sub as f64;
+                    let sa = if j == 0 { ta } else { frac(j) };
+                    let sb = if j + 1 == n_sub { tb } else { frac(j + 1) };
+                    if any_mean {
+                        for (f, &mean) in self.feeds.iter().zip(&self.feed_mean) {
+                            if mean {
+                                f.write_mean_inputs(sa, sb, &mut self.u);
+                            }
+                        }
+                    }
+                    let mut sys = Closed {
+                        plant: &mut self.plant,
+                        u: &mut self.u,
+                        feeds: &self.feeds,
+                        held: &self.feed_mean,
+                        piece: mid,
+                        dim: self.x.len(),
+                    };
+                    self.integrator
+                        .integrate(&mut sys, sa, sb, &mut self.x)
+                        .map_err(|source| SimError::Integrator { t, source })?;
+                }
                 ta = tb;
                 if tb >= t_next {
                     break;
@@ -699,6 +797,8 @@ struct Closed<'a, P: Plant> {
     plant: &'a mut P,
     u: &'a mut [f64],
     feeds: &'a [Box<dyn Feed>],
+    /// Per feed: its inputs are held (already written) over this piece.
+    held: &'a [bool],
     piece: f64,
     dim: usize,
 }
@@ -709,8 +809,10 @@ impl<P: Plant> OdeSystem for Closed<'_, P> {
     }
 
     fn rhs(&mut self, t: f64, x: &[f64], dx: &mut [f64]) {
-        for f in self.feeds {
-            f.write_inputs(t, self.piece, self.u);
+        for (f, &held) in self.feeds.iter().zip(self.held) {
+            if !held {
+                f.write_inputs(t, self.piece, self.u);
+            }
         }
         self.plant.derivatives(t, x, self.u, dx);
     }

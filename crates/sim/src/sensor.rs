@@ -52,6 +52,9 @@ pub struct SensorConfig {
     pub quantum: f64,
 }
 
+/// Longest delay line \[ticks\]: 1e6 values (8 MB).
+pub const MAX_DELAY_TICKS: usize = 1_000_000;
+
 impl SensorConfig {
     /// Checks every value against the simulation tick `dt` \[s\].
     pub fn validate(&self, dt: f64) -> Result<(), ParamError> {
@@ -72,6 +75,14 @@ impl SensorConfig {
             return Err(ParamError::new(
                 "delay",
                 "0 or a whole multiple of the simulation tick",
+                self.delay,
+            ));
+        }
+        // The delay line holds one value per tick of delay.
+        if self.delay / dt > MAX_DELAY_TICKS as f64 {
+            return Err(ParamError::new(
+                "delay",
+                "at most 1e6 ticks of delay (1000 s at a 1 ms tick; sensor delays are milliseconds)",
                 self.delay,
             ));
         }

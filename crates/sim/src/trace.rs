@@ -49,9 +49,14 @@ pub struct Trace {
 }
 
 impl Trace {
-    /// An empty trace with room for `rows` rows.
+    /// Most values reserved up front by [`Trace::new`]: 2^22 (32 MB).
+    pub const MAX_RESERVED: usize = 1 << 22;
+
+    /// An empty trace with room for `rows` rows, reserved up to
+    /// [`Trace::MAX_RESERVED`] values; a longer trace grows as rows come
+    /// (so an absurd `rows` never allocates up front).
     pub fn new(names: Vec<String>, rows: usize) -> Self {
-        let data = Vec::with_capacity(rows.saturating_mul(names.len()));
+        let data = Vec::with_capacity(rows.saturating_mul(names.len()).min(Self::MAX_RESERVED));
         Self { names, data }
     }
 

@@ -113,8 +113,14 @@ fn expect_invalid(text: &str, key: &str) {
         Err(e @ ScenarioError::Invalid { .. }) => {
             assert_eq!(e.key(), Some(key), "{e}");
             let msg = e.to_string();
-            assert!(msg.starts_with("test.toml: `"), "{msg}");
+            assert!(msg.starts_with("test.toml"), "{msg}");
+            assert!(msg.contains(&format!("`{key}`")), "{msg}");
             assert!(msg.contains("expected"), "{msg}");
+            // The line of the key, or of its table, when the file has it.
+            let lines = crate::scenario::KeyLines::of(text);
+            if let Some(l) = lines.line(key) {
+                assert!(msg.starts_with(&format!("test.toml:{l}: `")), "{msg}");
+            }
         }
         other => panic!("expected an invalid-value error for `{key}`, got {other:?}"),
     }
