@@ -49,6 +49,10 @@ pub struct BondGraph {
     pub(crate) pins: Vec<(BondId, End)>,
     node_names: HashMap<String, NodeId>,
     signal_names: HashMap<String, SignalId>,
+    /// The first bond of each name (names need not be unique).
+    bond_names: HashMap<String, BondId>,
+    /// The bonds at each node, in insertion order (kept with `bonds`).
+    adjacency: Vec<Vec<BondId>>,
 }
 
 /// The names and handles of one instantiated fragment inside its parent.
@@ -62,6 +66,19 @@ pub struct Instance {
 }
 
 impl Instance {
+    pub(crate) fn from_parts(
+        name: &str,
+        ports: Vec<(String, PortRef)>,
+        signals: Vec<(String, SignalId)>,
+    ) -> Instance {
+        Instance {
+            name: name.to_string(),
+            ports: ports.into_iter().collect(),
+            signals: signals.into_iter().collect(),
+            nodes: HashMap::new(),
+        }
+    }
+
     /// The parent-graph port of the fragment's power port `name`.
     pub fn port(&self, name: &str) -> Result<PortRef, BuildError> {
         self.ports
@@ -188,6 +205,7 @@ impl BondGraph {
             kind,
             state_unit: state_unit.to_string(),
         });
+        self.adjacency.push(Vec::new());
         self.node_names.insert(name.to_string(), id);
         Ok(id)
     }
@@ -332,7 +350,7 @@ impl BondGraph {
         to: impl Into<PortRef>,
     ) -> Result<BondId, BuildError> {
         let (from, to) = (from.into(), to.into());
-        let name = self.default_bond_name(from, to);
+        let name = self.default_bond_name(from, to, "");
         self.bond_named(&name, from, to)
     }
 
@@ -353,7 +371,7 @@ impl BondGraph {
             });
         }
         let id = BondId::from_index(self.bonds.len());
-        self.bonds.push(Bond {
+        self.push_bond(Bond {
             name: name.to_string(),
             from: from.node,
             from_port: from.port,
@@ -361,6 +379,15 @@ impl BondGraph {
             to_port: to.port,
         });
         Ok(id)
+    }
+
+    /// Appends a bond, keeping the name index and the adjacency current.
+    fn push_bond(&mut self, bond: Bond) {
+        let id = BondId::from_index(self.bonds.len());
+        self.bond_names.entry(bond.name.clone()).or_insert(id);
+        self.adjacency[bond.from.index()].push(id);
+        self.adjacency[bond.to.index()].push(id);
+        self.bonds.push(bond);
     }
 
     fn check_port(&self, p: PortRef) -> Result<(), BuildError> {
@@ -391,7 +418,7 @@ impl BondGraph {
                         port,
                     });
                 }
-                let used = self.bonds.iter().any(|b| {
+                let used = self.bonds_at(p.node).any(|(_, b)| {
                     (b.from == p.node && b.from_port == Some(port))
                         || (b.to == p.node && b.to_port == Some(port))
                 });
@@ -406,12 +433,17 @@ impl BondGraph {
         }
     }
 
-    fn default_bond_name(&self, from: PortRef, to: PortRef) -> String {
+    /// The name a bond gets when none is given: the element's name for a
+    /// bond between a junction and an element, `a-b` otherwise; `strip` is
+    /// a path prefix left out of the element names (the caller adds it
+    /// once in front).
+    pub(crate) fn default_bond_name(&self, from: PortRef, to: PortRef, strip: &str) -> String {
         let label = |p: PortRef| {
             let el = &self.nodes[p.node.index()];
+            let name = el.name.strip_prefix(strip).unwrap_or(&el.name);
             match p.port {
-                Some(k) => format!("{}.{k}", el.name),
-                None => el.name.clone(),
+                Some(k) => format!("{name}.{k}"),
+                None => name.to_string(),
             }
         };
         let fj = self
@@ -432,12 +464,15 @@ impl BondGraph {
         }
     }
 
+    /// The bonds at `node`, in insertion order (from the adjacency lists:
+    /// O(degree), not a scan of all bonds).
     pub(crate) fn bonds_at(&self, node: NodeId) -> impl Iterator<Item = (BondId, &Bond)> {
-        self.bonds
+        self.adjacency
+            .get(node.index())
+            .map(Vec::as_slice)
+            .unwrap_or(&[])
             .iter()
-            .enumerate()
-            .filter(move |(_, b)| b.from == node || b.to == node)
-            .map(|(i, b)| (BondId::from_index(i), b))
+            .map(|b| (*b, &self.bonds[b.index()]))
     }
 
     /// Pins the causality of a bond by hand: `effort_from` is the end whose
@@ -738,6 +773,13 @@ impl BondGraph {
         Ok(())
     }
 
+    /// A placeholder signal (a fragment's signal port) that is not one of
+    /// this graph's own ports: the format's builder makes these for the
+    /// instances it builds in place.
+    pub(crate) fn port_signal(&mut self, name: &str, unit: &str) -> Result<SignalId, BuildError> {
+        self.add_signal(name, unit, SignalKind::Port)
+    }
+
     /// A signal port of this fragment: a placeholder the parent binds when it
     /// instantiates the fragment.
     pub fn signal_port(&mut self, name: &str, unit: &str) -> Result<SignalId, BuildError> {
@@ -903,9 +945,10 @@ impl BondGraph {
                 kind,
                 state_unit: el.state_unit.clone(),
             });
+            self.adjacency.push(Vec::new());
         }
         for b in &fragment.bonds {
-            self.bonds.push(Bond {
+            self.push_bond(Bond {
                 name: pre(&b.name),
                 from: NodeId::from_index(node_base + b.from.index()),
                 from_port: b.from_port,
@@ -948,6 +991,10 @@ impl BondGraph {
     /// The element with this path name.
     pub fn node_by_name(&self, name: &str) -> Option<NodeId> {
         self.node_names.get(name).copied()
+    }
+    /// The first bond with this path name.
+    pub fn bond_by_name(&self, name: &str) -> Option<BondId> {
+        self.bond_names.get(name).copied()
     }
     /// The signal with this path name.
     pub fn signal_by_name(&self, name: &str) -> Option<SignalId> {

@@ -52,6 +52,7 @@ mod native;
 mod print;
 mod program;
 mod signal;
+pub mod source;
 
 pub use bond::{Bond, PortRef};
 pub use causality::{Causality, End, Reason};

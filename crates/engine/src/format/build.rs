@@ -4,6 +4,7 @@
 
 use std::collections::HashMap;
 use std::ops::Range;
+use std::rc::Rc;
 
 use toml::Spanned;
 
@@ -36,36 +37,20 @@ pub(crate) struct Locations {
     pub instances: HashMap<String, Loc>,
 }
 
-impl Locations {
-    fn merge(&mut self, instance: &str, other: Locations) {
-        let pre = |m: HashMap<String, Loc>, into: &mut HashMap<String, Loc>| {
-            for (k, v) in m {
-                into.insert(
-                    format!("{instance}.{k}"),
-                    Loc {
-                        item: format!("{instance}.{k} ({})", v.item),
-                        ..v
-                    },
-                );
-            }
-        };
-        pre(other.elements, &mut self.elements);
-        pre(other.bonds, &mut self.bonds);
-        pre(other.signals, &mut self.signals);
-        pre(other.instances, &mut self.instances);
-    }
+/// What a built scope offers its parent: its power and signal ports.
+pub(crate) struct ScopePorts {
+    pub ports: Vec<(String, PortRef)>,
+    pub signal_ports: Vec<(String, SignalId)>,
 }
 
-/// A built scope.
-pub(crate) struct Built {
-    pub graph: BondGraph,
-    pub locs: Locations,
-}
-
+/// Builds a whole file into one graph: each instance of a fragment is built
+/// in place, its names prefixed by the instance path (`outer.inner.`), so
+/// nothing is copied from level to level (nesting 1000 deep stays linear in
+/// the number of elements).
 pub(crate) struct Builder<'a> {
     pub rep: Reporter<'a>,
     pub file: &'a FileSpec,
-    pub global: Env,
+    pub global: Rc<Env>,
     pub stack: Vec<String>,
 }
 
@@ -77,6 +62,9 @@ fn check_name(
     item: &str,
     span: Range<usize>,
 ) -> Result<(), FormatError> {
+    if name == "t" {
+        return Err(reserved_t(rep, item, span));
+    }
     if name.is_empty()
         || !name
             .chars()
@@ -103,17 +91,34 @@ struct PlacedInstance<'s> {
 }
 
 impl Builder<'_> {
-    fn loc(&self, item: String, span: &Range<usize>) -> Loc {
-        let (line, column) = super::error::Lines::new(self.rep.text).at(span.start);
+    /// Where `item` (a key path) is, for the item with path name `full`:
+    /// inside an instance the message names both, `a.b.spring
+    /// (fragment.f.elements.spring)`.
+    fn loc(&self, path: &str, full: &str, item: String, span: &Range<usize>) -> Loc {
+        let (line, column) = self.rep.line_col(span.start);
+        let item = if path.is_empty() {
+            item
+        } else {
+            format!("{full} ({item})")
+        };
         Loc { item, line, column }
     }
 
-    /// Builds one scope with the evaluated parameters `env`.
-    pub(crate) fn build(&mut self, scope: &Scope<'_>, env: &Env) -> Result<Built, FormatError> {
+    /// Builds one scope with the evaluated parameters `env` into `g`, every
+    /// name prefixed by `path` (`""` at the top, `inst.` inside an
+    /// instance).
+    pub(crate) fn build(
+        &mut self,
+        g: &mut BondGraph,
+        locs: &mut Locations,
+        scope: &Scope<'_>,
+        env: &Env,
+        path: &str,
+    ) -> Result<ScopePorts, FormatError> {
         let rep = self.rep;
         let p = scope.prefix.as_str();
-        let mut g = BondGraph::new();
-        let mut locs = Locations::default();
+        let full = |name: &str| format!("{path}{name}");
+        let mut own_signal_ports: Vec<(String, SignalId)> = Vec::new();
         let dup_signal = |name: &str, item: &str, span: Range<usize>, locs: &Locations| {
             rep.at(
                 Some(span),
@@ -121,7 +126,7 @@ impl Builder<'_> {
                 FormatErrorKind::DuplicateName {
                     name: name.to_string(),
                     what: "signal",
-                    first_line: locs.signals.get(name).map(|l| l.line),
+                    first_line: locs.signals.get(&full(name)).map(|l| l.line),
                 },
             )
         };
@@ -135,18 +140,19 @@ impl Builder<'_> {
             for (name, spec) in in_file_order(map) {
                 let item = format!("{p}{table}.{name}");
                 check_name(rep, name, &item, spec.span())?;
-                if name == "t" {
-                    return Err(reserved_t(rep, &item, spec.span()));
-                }
                 let unit = &spec.get_ref().unit;
+                let fname = full(name);
                 let made = if table == "inputs" {
-                    g.input(name, unit)
+                    g.input(&fname, unit)
                 } else {
-                    g.signal_port(name, unit)
+                    g.port_signal(&fname, unit)
                 };
-                made.map_err(|_| dup_signal(name, &item, spec.span(), &locs))?;
-                locs.signals
-                    .insert(name.clone(), self.loc(item, &spec.span()));
+                let id = made.map_err(|_| dup_signal(name, &item, spec.span(), locs))?;
+                if table != "inputs" {
+                    own_signal_ports.push((name.clone(), id));
+                }
+                let loc = self.loc(path, &fname, item, &spec.span());
+                locs.signals.insert(fname, loc);
             }
         }
 
@@ -154,7 +160,7 @@ impl Builder<'_> {
         struct Placed<'s> {
             name: &'s str,
             item: String,
-            spec: &'s Spanned<super::spec::ElementSpec>,
+            spec: &'s Spanned<Box<super::spec::ElementSpec>>,
             kind: Kind,
             node: Option<NodeId>,
             unit: String,
@@ -167,11 +173,12 @@ impl Builder<'_> {
             let mut plan = element::plan(rep, &item, spec, env)?;
             let node = match plan.engine.take() {
                 Some(kind) => {
+                    let fname = full(name);
                     let id = g
-                        .add_with_unit(name, kind, &plan.unit)
+                        .add_with_unit(&fname, kind, &plan.unit)
                         .map_err(|e| rep.at(Some(spec.span()), &item, FormatErrorKind::Build(e)))?;
-                    locs.elements
-                        .insert(name.clone(), self.loc(item.clone(), &spec.span()));
+                    let loc = self.loc(path, &fname, item.clone(), &spec.span());
+                    locs.elements.insert(fname, loc);
                     Some(id)
                 }
                 None => None,
@@ -189,15 +196,17 @@ impl Builder<'_> {
 
         // 3. Instances of fragments.
         let mut instances: Vec<PlacedInstance<'_>> = Vec::new();
+        let mut instance_index: HashMap<&str, usize> = HashMap::new();
         for (i, inst) in scope.instances.iter().enumerate() {
             let spec = inst.get_ref();
             let name = spec.name.get_ref();
             let item = format!("{p}instance[{i}] `{name}`");
             check_name(rep, name, &item, spec.name.span())?;
+            let fname = full(name);
             let first = locs
                 .elements
-                .get(name.as_str())
-                .or_else(|| locs.instances.get(name.as_str()))
+                .get(&fname)
+                .or_else(|| locs.instances.get(&fname))
                 .map(|l| l.line);
             if first.is_some() {
                 return Err(rep.at(
@@ -254,28 +263,24 @@ impl Builder<'_> {
                 &fscope.prefix,
                 fscope.parameters,
                 &overrides,
-                &self.global,
+                Some(self.global.clone()),
             )?;
             self.stack.push(frag_name.clone());
-            let built = self.build(&fscope, &fenv)?;
+            let sub_path = format!("{fname}.");
+            let built = self.build(g, locs, &fscope, &fenv, &sub_path)?;
             self.stack.pop();
-            let instance = g
-                .instantiate(name, &built.graph, &[])
-                .map_err(|e| rep.at(Some(inst.span()), &item, FormatErrorKind::Build(e)))?;
-            locs.merge(name, built.locs);
-            locs.instances
-                .insert(name.clone(), self.loc(item.clone(), &inst.span()));
+            let port_names = built.ports.iter().map(|(n, _)| n.clone()).collect();
+            let signal_port_names = built.signal_ports.iter().map(|(n, _)| n.clone()).collect();
+            let instance = Instance::from_parts(name, built.ports, built.signal_ports);
+            let loc = self.loc(path, &fname, item.clone(), &inst.span());
+            locs.instances.insert(fname, loc);
+            instance_index.insert(name.as_str(), instances.len());
             instances.push(PlacedInstance {
                 instance,
                 spec: inst,
                 item,
-                ports: built.graph.ports().iter().map(|(n, _)| n.clone()).collect(),
-                signal_ports: built
-                    .graph
-                    .signal_ports
-                    .iter()
-                    .map(|(n, _)| n.clone())
-                    .collect(),
+                ports: port_names,
+                signal_ports: signal_port_names,
             });
         }
 
@@ -285,9 +290,14 @@ impl Builder<'_> {
         let mut seen: HashMap<(End, End), usize> = HashMap::new();
         for (i, b) in scope.bonds.iter().enumerate() {
             let plan = bond::parse(rep, p, i, b)?;
-            let from =
-                self.resolve_end(&g, scope, &instances, &plan.from, &plan.item, &plan.span)?;
-            let to = self.resolve_end(&g, scope, &instances, &plan.to, &plan.item, &plan.span)?;
+            let lookup = Lookup {
+                g,
+                path,
+                instances: &instances,
+                index: &instance_index,
+            };
+            let from = self.resolve_end(&lookup, scope, &plan.from, &plan.item, &plan.span)?;
+            let to = self.resolve_end(&lookup, scope, &plan.to, &plan.item, &plan.span)?;
             let (ka, kb) = ((from.node, from.port), (to.node, to.port));
             let key = if ka <= kb { (ka, kb) } else { (kb, ka) };
             if let Some(first) = seen.get(&key) {
@@ -305,9 +315,12 @@ impl Builder<'_> {
             let made = match &plan.name {
                 Some(n) => {
                     check_name(rep, n, &plan.item, plan.span.clone())?;
-                    g.bond_named(n, from, to)
+                    g.bond_named(&full(n), from, to)
                 }
-                None => g.bond(from, to),
+                None => {
+                    let local = g.default_bond_name(from, to, path);
+                    g.bond_named(&full(&local), from, to)
+                }
             };
             let id = made.map_err(|e| {
                 let kind = match e {
@@ -344,8 +357,8 @@ impl Builder<'_> {
                     )
                 })?;
             }
-            locs.bonds
-                .insert(bname, self.loc(plan.item.clone(), &plan.span));
+            let loc = self.loc(path, &bname, plan.item.clone(), &plan.span);
+            locs.bonds.insert(bname, loc);
         }
 
         // 5. Detectors.
@@ -353,11 +366,12 @@ impl Builder<'_> {
             let spec = pl.spec.get_ref();
             let Some(bond_ref) = &spec.bond else { continue };
             let bname = bond_ref.get_ref();
-            let Some((bid, _)) = g.bonds().find(|(_, b)| &b.name == bname) else {
+            let Some(bid) = g.bond_by_name(&full(bname)) else {
                 let mut names: Vec<String> = g
                     .bonds()
-                    .map(|(_, b)| b.name.clone())
+                    .filter_map(|(_, b)| b.name.strip_prefix(path))
                     .filter(|n| !n.contains('.'))
+                    .map(str::to_string)
                     .collect();
                 names.sort();
                 return Err(rep.at(
@@ -371,20 +385,16 @@ impl Builder<'_> {
             };
             let bid: BondId = bid;
             let output = spec.output.as_ref().is_none_or(|o| *o.get_ref());
-            if pl.name == "t" {
-                return Err(reserved_t(rep, &pl.item, pl.spec.span()));
-            }
+            let fname = full(pl.name);
             let made = match (pl.kind, output) {
-                (Kind::De, true) => g.effort_detector(pl.name, &pl.unit, bid),
-                (Kind::De, false) => g.effort_of(pl.name, &pl.unit, bid),
-                (_, true) => g.flow_detector(pl.name, &pl.unit, bid),
-                (_, false) => g.flow_of(pl.name, &pl.unit, bid),
+                (Kind::De, true) => g.effort_detector(&fname, &pl.unit, bid),
+                (Kind::De, false) => g.effort_of(&fname, &pl.unit, bid),
+                (_, true) => g.flow_detector(&fname, &pl.unit, bid),
+                (_, false) => g.flow_of(&fname, &pl.unit, bid),
             };
-            made.map_err(|_| dup_signal(pl.name, &pl.item, pl.spec.span(), &locs))?;
-            locs.signals.insert(
-                pl.name.to_string(),
-                self.loc(pl.item.clone(), &pl.spec.span()),
-            );
+            made.map_err(|_| dup_signal(pl.name, &pl.item, pl.spec.span(), locs))?;
+            let loc = self.loc(path, &fname, pl.item.clone(), &pl.spec.span());
+            locs.signals.insert(fname, loc);
         }
 
         // 6. Auxiliary states (created first, so that they may refer to
@@ -393,20 +403,18 @@ impl Builder<'_> {
         for (name, spec) in in_file_order(scope.aux) {
             let item = format!("{p}aux.{name}");
             check_name(rep, name, &item, spec.span())?;
-            if name == "t" {
-                return Err(reserved_t(rep, &item, spec.span()));
-            }
+            let fname = full(name);
             let id = g
-                .aux_state_deferred(name, &spec.get_ref().unit)
-                .map_err(|_| dup_signal(name, &item, spec.span(), &locs))?;
-            locs.signals
-                .insert(name.clone(), self.loc(item.clone(), &spec.span()));
+                .aux_state_deferred(&fname, &spec.get_ref().unit)
+                .map_err(|_| dup_signal(name, &item, spec.span(), locs))?;
+            let loc = self.loc(path, &fname, item.clone(), &spec.span());
+            locs.signals.insert(fname, loc);
             aux_ids.push((id, item, spec));
         }
         for (id, item, spec) in aux_ids {
             let a = spec.get_ref();
             let target =
-                resolve_signal(rep, &mut g, &a.integral_of, &format!("{item}.integral_of"))?;
+                resolve_signal(rep, g, path, &a.integral_of, &format!("{item}.integral_of"))?;
             g.set_aux_derivative(id, target)
                 .map_err(|e| rep.at(Some(spec.span()), &item, FormatErrorKind::Build(e)))?;
             if a.output {
@@ -420,7 +428,7 @@ impl Builder<'_> {
             match &pl.pending {
                 Pending::None => {}
                 Pending::Modulus(sig) => {
-                    let s = resolve_signal(rep, &mut g, sig, &format!("{}.signal", pl.item))?;
+                    let s = resolve_signal(rep, g, path, sig, &format!("{}.signal", pl.item))?;
                     let kind = &mut g.nodes[node.index()].kind;
                     *kind = match kind {
                         ElementKind::Se(_) => ElementKind::Se(Modulus::Signal(s)),
@@ -435,7 +443,8 @@ impl Builder<'_> {
                         let named = Spanned::new(list.span(), name.clone());
                         ids.push(resolve_signal(
                             rep,
-                            &mut g,
+                            g,
+                            path,
                             &named,
                             &format!("{}.modulation", pl.item),
                         )?);
@@ -469,7 +478,7 @@ impl Builder<'_> {
                         },
                     ));
                 };
-                let t = resolve_signal(rep, &mut g, target, &key_item)?;
+                let t = resolve_signal(rep, g, path, target, &key_item)?;
                 g.bind_signal(port_sig, t).map_err(|e| {
                     rep.at(Some(target.span()), &key_item, FormatErrorKind::Build(e))
                 })?;
@@ -492,7 +501,7 @@ impl Builder<'_> {
 
         // 9. Outputs.
         for (i, o) in scope.outputs.iter().enumerate() {
-            let s = resolve_signal(rep, &mut g, o, &format!("{p}outputs[{i}]"))?;
+            let s = resolve_signal(rep, g, path, o, &format!("{p}outputs[{i}]"))?;
             g.mark_output(s).map_err(|e| {
                 rep.at(
                     Some(o.span()),
@@ -503,31 +512,41 @@ impl Builder<'_> {
         }
 
         // 10. Power ports of a fragment.
-        if let Some(ports) = scope.ports {
-            for (name, target) in in_file_order(ports) {
+        let mut ports = Vec::new();
+        if let Some(table) = scope.ports {
+            for (name, target) in in_file_order(table) {
                 let item = format!("{p}ports.{name}");
                 check_name(rep, name, &item, target.span())?;
                 let span = target.span();
                 let end = parse_port_target(rep, &item, &span, target.get_ref())?;
-                let pr = self.resolve_end(&g, scope, &instances, &end, &item, &span)?;
-                g.expose(name, pr)
-                    .map_err(|e| rep.at(Some(span.clone()), &item, FormatErrorKind::Build(e)))?;
+                let lookup = Lookup {
+                    g,
+                    path,
+                    instances: &instances,
+                    index: &instance_index,
+                };
+                let pr = self.resolve_end(&lookup, scope, &end, &item, &span)?;
+                ports.push((name.clone(), pr));
             }
         }
-        Ok(Built { graph: g, locs })
+        Ok(ScopePorts {
+            ports,
+            signal_ports: own_signal_ports,
+        })
     }
 
     /// Resolves a bond end or a port target in the scope being built.
     fn resolve_end(
         &self,
-        g: &BondGraph,
+        lookup: &Lookup<'_, '_>,
         scope: &Scope<'_>,
-        instances: &[PlacedInstance<'_>],
         end: &EndRef,
         item: &str,
         span: &Range<usize>,
     ) -> Result<PortRef, FormatError> {
         let rep = self.rep;
+        let g = lookup.g;
+        let instances = lookup.instances;
         let bad = |expected: String| {
             rep.at(
                 Some(span.clone()),
@@ -539,7 +558,7 @@ impl Builder<'_> {
             )
         };
         if !end.name.contains('.') {
-            if let Some(node) = g.node_by_name(&end.name) {
+            if let Some(node) = g.node_by_name(&format!("{}{}", lookup.path, end.name)) {
                 let el = g.element(node);
                 return match (el.kind.port_count(), end.port.as_deref()) {
                     (Some(n), port) if n >= 2 => {
@@ -570,7 +589,7 @@ impl Builder<'_> {
                     ))),
                 };
             }
-            if let Some(pi) = instances.iter().find(|pi| pi.instance.name == end.name) {
+            if let Some(pi) = lookup.index.get(end.name.as_str()).map(|i| &instances[*i]) {
                 let Some(port) = &end.port else {
                     return Err(bad(format!(
                         "instance `{0}` is bonded through its ports: expected `{0}:PORT` with PORT one of {1}",
@@ -652,10 +671,19 @@ fn reserved_t(rep: Reporter<'_>, item: &str, span: Range<usize>) -> FormatError 
     )
 }
 
-/// Finds a signal by (path) name; `t` is time.
+/// What a scope's bond ends and ports may name.
+struct Lookup<'g, 's> {
+    g: &'g BondGraph,
+    path: &'g str,
+    instances: &'g [PlacedInstance<'s>],
+    index: &'g HashMap<&'s str, usize>,
+}
+
+/// Finds a signal by (path) name in the scope at `path`; `t` is time.
 fn resolve_signal(
     rep: Reporter<'_>,
     g: &mut BondGraph,
+    path: &str,
     name: &Spanned<String>,
     item: &str,
 ) -> Result<SignalId, FormatError> {
@@ -665,13 +693,14 @@ fn resolve_signal(
             .time()
             .map_err(|e| rep.at(Some(name.span()), item, FormatErrorKind::Build(e)));
     }
-    if let Some(s) = g.signal_by_name(n) {
+    if let Some(s) = g.signal_by_name(&format!("{path}{n}")) {
         return Ok(s);
     }
     let mut names: Vec<String> = g
         .signals()
-        .filter(|(_, s)| !s.name.contains('.'))
-        .map(|(_, s)| s.name.clone())
+        .filter_map(|(_, s)| s.name.strip_prefix(path))
+        .filter(|n| !n.contains('.'))
+        .map(str::to_string)
         .collect();
     names.sort();
     names.dedup();

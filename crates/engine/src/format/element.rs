@@ -119,7 +119,7 @@ pub(crate) struct Plan {
 pub(crate) fn plan(
     rep: Reporter<'_>,
     item: &str,
-    spec: &Spanned<ElementSpec>,
+    spec: &Spanned<Box<ElementSpec>>,
     env: &Env,
 ) -> Result<Plan, FormatError> {
     let e = spec.get_ref();

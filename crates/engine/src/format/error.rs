@@ -8,6 +8,7 @@ use std::ops::Range;
 use thiserror::Error;
 
 use crate::error::{BuildError, ModelError};
+use crate::source::{LineIndex, short, truncate_for_message};
 
 /// An error in a TOML model file.
 ///
@@ -47,11 +48,14 @@ impl FormatError {
         item: impl Into<String>,
         kind: FormatErrorKind,
     ) -> Self {
+        let mut kind = kind;
+        kind.shorten();
+        let item: String = item.into();
         FormatError(Box::new(Details {
             file: file.into(),
             line,
             column,
-            item: item.into(),
+            item: short_owned(item),
             kind,
         }))
     }
@@ -78,6 +82,88 @@ impl FormatError {
     }
 }
 
+fn short_owned(s: String) -> String {
+    match short(&s) {
+        std::borrow::Cow::Borrowed(_) => s,
+        std::borrow::Cow::Owned(t) => t,
+    }
+}
+
+impl FormatErrorKind {
+    /// Cuts the values an error quotes from the file (names, expressions,
+    /// parser messages) to a readable length, so that a 15 MB value gives
+    /// a short message; lists of alternatives are already bounded.
+    fn shorten(&mut self) {
+        use FormatErrorKind as K;
+        let cut = |s: &mut String| *s = short_owned(std::mem::take(s));
+        let cut_long = |s: &mut String| {
+            if s.len() > 4000 {
+                *s = truncate_for_message(s, 4000).into_owned();
+            }
+        };
+        match self {
+            K::Io { message } | K::Syntax { message } => cut_long(message),
+            K::UnknownKey { key, expected } => {
+                cut(key);
+                cut_long(expected);
+            }
+            K::KeyNotAllowed { key, .. } | K::MissingKey { key, .. } => cut(key),
+            K::UnknownElementKind { kind } => cut(kind),
+            K::UnknownLaw { law, kind, .. } => {
+                cut(law);
+                cut(kind);
+            }
+            K::InvalidName { name, .. }
+            | K::DuplicateName { name, .. }
+            | K::UnknownParameter { name, .. }
+            | K::UnknownSignal { name, .. }
+            | K::UnknownBond { name, .. }
+            | K::UnknownFragment { name, .. } => cut(name),
+            K::UnknownElement {
+                name, available, ..
+            } => {
+                cut(name);
+                cut_long(available);
+            }
+            K::BadBond { expected } => cut_long(expected),
+            K::BadBondEnd { end, expected } => {
+                cut(end);
+                cut_long(expected);
+            }
+            K::DuplicateBond { a, b, .. } => {
+                cut(a);
+                cut(b);
+            }
+            K::WrongPortCount { element, .. }
+            | K::MissingPort { element, .. }
+            | K::PortUsedTwice { element, .. } => cut(element),
+            K::BadParameter { parameter, .. } => cut(parameter),
+            K::ExprSyntax { expr, message } => {
+                cut(expr);
+                cut_long(message);
+            }
+            K::ParameterCycle { names } | K::RecursiveFragment { chain: names } => {
+                names.iter_mut().for_each(cut);
+                if names.len() > 20 {
+                    let n = names.len();
+                    names.drain(10..n - 10);
+                    names.insert(10, format!("... {} more ...", n - 20));
+                }
+            }
+            K::UnknownPort { instance, port, .. } => {
+                cut(instance);
+                cut(port);
+            }
+            K::WrongSignalCount { law, .. } => cut(law),
+            K::UnboundSignalPort { instance, port } => {
+                cut(instance);
+                cut(port);
+            }
+            K::EmptyModel | K::NestedTooDeep { .. } | K::Build(_) | K::Model(_) => {}
+        }
+    }
+}
+
 fn place(line: Option<usize>, column: Option<usize>) -> String {
     match (line, column) {
         (Some(l), Some(c)) => format!(":{l}:{c}"),
@@ -86,16 +172,25 @@ fn place(line: Option<usize>, column: Option<usize>) -> String {
     }
 }
 
-/// A comma-separated list of back-quoted names (for messages).
+/// How many names [`list`] shows before `and N more`.
+const LIST_NAMES: usize = 40;
+
+/// A comma-separated list of back-quoted names (for messages): at most
+/// [`LIST_NAMES`] of them, each cut to a readable length.
 pub(crate) fn list(names: &[String]) -> String {
     if names.is_empty() {
         return "(none)".to_string();
     }
-    names
+    let mut out = names
         .iter()
-        .map(|n| format!("`{n}`"))
+        .take(LIST_NAMES)
+        .map(|n| format!("`{}`", short(n)))
         .collect::<Vec<_>>()
-        .join(", ")
+        .join(", ");
+    if names.len() > LIST_NAMES {
+        out.push_str(&format!(" and {} more", names.len() - LIST_NAMES));
+    }
+    out
 }
 
 /// What is wrong in a model file.
@@ -308,6 +403,20 @@ pub enum FormatErrorKind {
         /// The instantiation chain.
         chain: Vec<String>,
     },
+    /// A model without elements (an empty file, say).
+    #[error(
+        "the model has no elements; expected an `[elements]` table and `bonds` (see docs/model-format.md)"
+    )]
+    EmptyModel,
+    /// Fragments nested deeper than
+    /// [`MAX_FRAGMENT_DEPTH`](crate::format::MAX_FRAGMENT_DEPTH).
+    #[error("fragments are nested {depth} levels deep, more than the limit of {limit}")]
+    NestedTooDeep {
+        /// The nesting depth of the file.
+        depth: usize,
+        /// The limit.
+        limit: usize,
+    },
     /// A port that an instance's fragment does not have.
     #[error("instance `{instance}` has no {what} `{port}`, expected one of {available}")]
     UnknownPort {
@@ -358,7 +467,8 @@ fn scope_note(scope: &Option<String>) -> String {
     }
 }
 
-/// Converts byte offsets of one text into 1-based lines and columns.
+/// Key paths of places in one text (for TOML errors, which carry only a
+/// span).
 pub(crate) struct Lines<'a> {
     text: &'a str,
 }
@@ -366,17 +476,6 @@ pub(crate) struct Lines<'a> {
 impl<'a> Lines<'a> {
     pub(crate) fn new(text: &'a str) -> Self {
         Self { text }
-    }
-    /// (line, column) of a byte offset, both 1-based.
-    pub(crate) fn at(&self, offset: usize) -> (usize, usize) {
-        let offset = offset.min(self.text.len());
-        let before = &self.text[..floor_char_boundary(self.text, offset)];
-        let line = before.matches('\n').count() + 1;
-        let col = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
-        (line, col)
-    }
-    pub(crate) fn line(&self, offset: usize) -> usize {
-        self.at(offset).0
     }
     /// A best-effort dotted key path of the place `offset`: the enclosing
     /// `[table]` header, the key that starts the line, and the key at the
@@ -450,6 +549,8 @@ fn floor_char_boundary(s: &str, mut i: usize) -> usize {
 pub(crate) struct Reporter<'a> {
     pub file: &'a str,
     pub text: &'a str,
+    /// Built once per file: locating an item is O(log n), not a rescan.
+    pub lines: &'a LineIndex,
 }
 
 impl<'a> Reporter<'a> {
@@ -461,7 +562,7 @@ impl<'a> Reporter<'a> {
     ) -> FormatError {
         let (line, column) = match span {
             Some(s) => {
-                let (l, c) = Lines::new(self.text).at(s.start);
+                let (l, c) = self.lines.line_col(self.text, s.start);
                 (Some(l), Some(c))
             }
             None => (None, None),
@@ -469,8 +570,13 @@ impl<'a> Reporter<'a> {
         FormatError::new(self.file, line, column, item.to_string(), kind)
     }
 
+    /// 1-based (line, column) of a byte offset.
+    pub(crate) fn line_col(&self, offset: usize) -> (usize, usize) {
+        self.lines.line_col(self.text, offset)
+    }
+
     pub(crate) fn line(&self, span: &Range<usize>) -> usize {
-        Lines::new(self.text).line(span.start)
+        self.lines.line(span.start)
     }
 
     /// Converts a TOML parse or type error.
@@ -507,14 +613,6 @@ impl<'a> Reporter<'a> {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn lines_and_columns_are_one_based() {
-        let l = Lines::new("a = 1\nbé = 2\n");
-        assert_eq!(l.at(0), (1, 1));
-        assert_eq!(l.at(6), (2, 1));
-        assert_eq!(l.at(10), (2, 4));
-    }
 
     #[test]
     fn key_path_joins_header_line_key_and_token() {

@@ -47,12 +47,15 @@ mod spec;
 
 use std::collections::HashMap;
 use std::path::Path;
+use std::rc::Rc;
 
 pub use error::{FormatError, FormatErrorKind};
+pub use params::MAX_EXPRESSION_DEPTH;
 
 use crate::error::ModelError;
 use crate::graph::BondGraph;
 use crate::model::Model;
+use crate::source::{LineIndex, SourceFile, short};
 use build::{Builder, Loc, Locations};
 use error::Reporter;
 use params::Env;
@@ -90,44 +93,112 @@ impl ModelFile {
     /// Parses and checks a model from TOML text; `origin` names it in
     /// errors (a path, or a label such as `<stdin>`).
     pub fn parse(text: &str, origin: &str) -> Result<ModelFile, FormatError> {
-        let rep = Reporter { file: origin, text };
-        let spec: FileSpec = toml::from_str(text).map_err(|e| rep.toml(&e))?;
-        let top = spec.top();
-        let global = Env::scope(rep, "", top.parameters, &HashMap::new(), &Env::default())?;
-        let mut b = Builder {
-            rep,
-            file: &spec,
-            global: global.clone(),
-            stack: Vec::new(),
+        let lines = LineIndex::new(text);
+        let rep = Reporter {
+            file: origin,
+            text,
+            lines: &lines,
         };
-        let built = b.build(&top, &global)?;
+        let spec: FileSpec = toml::from_str(text).map_err(|e| {
+            // serde reports the alphabetically first unknown key, and TOML
+            // errors carry only a span: name the first unknown top-level
+            // key in file order, with its own line, first.
+            unknown_top_level_key(rep).unwrap_or_else(|| rep.toml(&e))
+        })?;
+        let depth = nesting_depth(&spec);
+        if depth > MAX_FRAGMENT_DEPTH {
+            return Err(FormatError::new(
+                origin,
+                None,
+                None,
+                "fragment",
+                FormatErrorKind::NestedTooDeep {
+                    depth,
+                    limit: MAX_FRAGMENT_DEPTH,
+                },
+            ));
+        }
+        let build = || -> Result<(BondGraph, Locations), FormatError> {
+            let top = spec.top();
+            let global = Rc::new(Env::scope(rep, "", top.parameters, &HashMap::new(), None)?);
+            let mut b = Builder {
+                rep,
+                file: &spec,
+                global: global.clone(),
+                stack: Vec::new(),
+            };
+            let mut graph = BondGraph::new();
+            let mut locs = Locations::default();
+            b.build(&mut graph, &mut locs, &top, &global, "")?;
+            Ok((graph, locs))
+        };
+        // Building recurses once per level of fragment nesting; deep files
+        // are built on a thread with a stack sized for their depth.
+        let (graph, locs) = if depth <= 16 {
+            build()?
+        } else {
+            std::thread::scope(|s| {
+                std::thread::Builder::new()
+                    .name("bondsim-model-build".into())
+                    .stack_size((1 << 20) + depth * STACK_PER_LEVEL)
+                    .spawn_scoped(s, build)
+                    .map_err(|e| {
+                        FormatError::new(
+                            origin,
+                            None,
+                            None,
+                            "",
+                            FormatErrorKind::Io {
+                                message: format!("cannot start the model builder: {e}"),
+                            },
+                        )
+                    })?
+                    .join()
+                    .unwrap_or_else(|panic| std::panic::resume_unwind(panic))
+            })?
+        };
+        if graph.element_count() == 0 {
+            return Err(FormatError::new(
+                origin,
+                if text.trim().is_empty() {
+                    None
+                } else {
+                    Some(1)
+                },
+                None,
+                "elements",
+                FormatErrorKind::EmptyModel,
+            ));
+        }
         let file = ModelFile {
             name: spec.name.clone(),
             description: spec.description.clone(),
-            graph: built.graph,
+            graph,
             origin: origin.to_string(),
-            locs: built.locs,
+            locs,
         };
         file.check_ports()?;
         Ok(file)
     }
 
-    /// Reads, parses and checks a model file.
+    /// Reads, parses and checks a model file. Only regular files of at most
+    /// [`DEFAULT_MAX_BYTES`](crate::source::DEFAULT_MAX_BYTES) are read
+    /// (see [`SourceFile`]).
     pub fn load(path: impl AsRef<Path>) -> Result<ModelFile, FormatError> {
         let path = path.as_ref();
         let origin = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| {
+        let src = SourceFile::read_default(path).map_err(|e| {
             FormatError::new(
                 origin.clone(),
                 None,
                 None,
                 "",
                 FormatErrorKind::Io {
-                    message: e.to_string(),
+                    message: e.reason(),
                 },
             )
         })?;
-        Self::parse(&text, &origin)
+        Self::parse(src.text(), &origin)
     }
 
     /// Compiles the graph; a [`ModelError`] (a causal problem, say) is
@@ -250,6 +321,112 @@ impl ModelFile {
         }
         Ok(())
     }
+}
+
+/// The keys a model file may have at its top level.
+const TOP_LEVEL_KEYS: [&str; 10] = [
+    "name",
+    "description",
+    "parameters",
+    "inputs",
+    "elements",
+    "bonds",
+    "aux",
+    "outputs",
+    "instance",
+    "fragment",
+];
+
+/// The first top-level key (in file order) that the format does not know,
+/// as an error at its own line; `None` if there is none (or the text is
+/// not TOML).
+fn unknown_top_level_key(rep: Reporter<'_>) -> Option<FormatError> {
+    let doc = toml::de::DeTable::parse(rep.text).ok()?;
+    let (key, _) = doc
+        .get_ref()
+        .iter()
+        .filter(|(k, _)| !TOP_LEVEL_KEYS.contains(&k.get_ref().as_ref()))
+        .min_by_key(|(k, _)| k.span().start)?;
+    let name = key.get_ref().to_string();
+    Some(rep.at(
+        Some(key.span()),
+        short(&name).into_owned(),
+        FormatErrorKind::UnknownKey {
+            key: name,
+            expected: format!(
+                "one of the top-level keys {}",
+                TOP_LEVEL_KEYS
+                    .iter()
+                    .map(|k| format!("`{k}`"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+        },
+    ))
+}
+
+/// How deeply fragments may nest (an instance of a fragment that
+/// instantiates another, and so on). Deeper files are an error
+/// ([`FormatErrorKind::NestedTooDeep`]).
+pub const MAX_FRAGMENT_DEPTH: usize = 2000;
+
+/// Stack reserved per nesting level when a deep file is built (a level
+/// takes about 3 KiB in an optimised build and under 32 KiB unoptimised).
+const STACK_PER_LEVEL: usize = 64 * 1024;
+
+/// The longest chain of fragment instances in the file (0 without
+/// instances), by an iterative walk; cycles are left to the builder, which
+/// reports them with their chain.
+fn nesting_depth(spec: &FileSpec) -> usize {
+    let mut depth: HashMap<&str, usize> = HashMap::new();
+    let mut open: std::collections::HashSet<&str> = std::collections::HashSet::new();
+    let children = |name: &str| -> Vec<&str> {
+        spec.fragment
+            .get(name)
+            .map(|f| {
+                f.get_ref()
+                    .instance
+                    .iter()
+                    .map(|i| i.get_ref().fragment.get_ref().as_str())
+                    .filter(|c| spec.fragment.contains_key(*c))
+                    .collect()
+            })
+            .unwrap_or_default()
+    };
+    let mut best = 0;
+    for root in spec.instance.iter() {
+        let root = root.get_ref().fragment.get_ref().as_str();
+        if !spec.fragment.contains_key(root) {
+            continue;
+        }
+        let mut stack: Vec<(&str, Vec<&str>, usize)> = Vec::new();
+        if !depth.contains_key(root) {
+            open.insert(root);
+            stack.push((root, children(root), 0));
+        }
+        while let Some((name, kids, next)) = stack.last_mut() {
+            if let Some(k) = kids.get(*next).copied() {
+                *next += 1;
+                if !depth.contains_key(k) && !open.contains(k) {
+                    open.insert(k);
+                    let c = children(k);
+                    stack.push((k, c, 0));
+                }
+                continue;
+            }
+            let name: &str = name;
+            let d = 1 + kids
+                .iter()
+                .filter_map(|k| depth.get(k).copied())
+                .max()
+                .unwrap_or(0);
+            depth.insert(name, d);
+            open.remove(name);
+            stack.pop();
+        }
+        best = best.max(depth.get(root).copied().unwrap_or(0));
+    }
+    best
 }
 
 impl BondGraph {

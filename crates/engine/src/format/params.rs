@@ -5,54 +5,63 @@
 
 use std::collections::{BTreeMap, HashMap};
 use std::ops::Range;
+use std::rc::Rc;
 
 use toml::Spanned;
 
 use super::error::{FormatError, FormatErrorKind, Reporter, list};
 use super::spec::Num;
+use crate::source::short;
 
-/// Evaluated parameters of one scope.
+/// How deeply an expression may nest: parentheses, function calls, signs
+/// and exponents together. Deeper expressions are an error
+/// ([`FormatErrorKind::ExprSyntax`]), not a stack overflow.
+pub const MAX_EXPRESSION_DEPTH: usize = 256;
+
+/// Evaluated parameters of one scope, on top of the file's top-level ones
+/// (shared, never copied).
 #[derive(Clone, Debug, Default)]
 pub(crate) struct Env {
     values: HashMap<String, f64>,
+    outer: Option<Rc<Env>>,
 }
 
 impl Env {
     pub(crate) fn get(&self, name: &str) -> Option<f64> {
-        self.values.get(name).copied()
+        match self.values.get(name) {
+            Some(v) => Some(*v),
+            None => self.outer.as_ref().and_then(|o| o.get(name)),
+        }
     }
     fn names(&self) -> Vec<String> {
         let mut v: Vec<String> = self.values.keys().cloned().collect();
+        if let Some(o) = &self.outer {
+            v.extend(o.names());
+        }
         v.sort();
+        v.dedup();
         v
     }
 
     /// Evaluates a scope's parameter table on top of `outer`; `overrides`
-    /// (already evaluated, with the span of the override) replace entries.
+    /// (already evaluated) replace entries. Parameters may refer to each
+    /// other in any order and chains may be of any length: the dependency
+    /// walk is iterative, each value is evaluated once.
     pub(crate) fn scope(
         rep: Reporter<'_>,
         prefix: &str,
         table: &BTreeMap<String, Spanned<Num>>,
         overrides: &HashMap<String, f64>,
-        outer: &Env,
+        outer: Option<Rc<Env>>,
     ) -> Result<Env, FormatError> {
-        let mut out = outer.clone();
+        let mut out = Env {
+            values: HashMap::with_capacity(table.len() + overrides.len()),
+            outer,
+        };
         for (k, v) in overrides {
             out.values.insert(k.clone(), *v);
         }
-        let mut state: HashMap<&str, u8> = HashMap::new(); // 1 = open, 2 = done
-        for name in table.keys() {
-            resolve(
-                rep,
-                prefix,
-                table,
-                name,
-                overrides,
-                &mut out,
-                &mut state,
-                &mut Vec::new(),
-            )?;
-        }
+        resolve_all(rep, prefix, table, overrides, &mut out)?;
         Ok(out)
     }
 
@@ -84,11 +93,11 @@ impl Env {
     ) -> FormatError {
         let kind = match err {
             ExprError::Unknown(name) => FormatErrorKind::UnknownParameter {
-                name,
+                name: short(&name).into_owned(),
                 available: list(&self.names()),
             },
             ExprError::Syntax(message) => FormatErrorKind::ExprSyntax {
-                expr: expr.to_string(),
+                expr: short(expr).into_owned(),
                 message,
             },
         };
@@ -96,63 +105,94 @@ impl Env {
     }
 }
 
-#[allow(clippy::too_many_arguments)]
-fn resolve<'t>(
+/// Evaluates every parameter of `table` into `out`, dependencies first, by
+/// an explicit depth-first walk (no recursion: a chain of 100 000
+/// parameters is fine).
+fn resolve_all(
     rep: Reporter<'_>,
     prefix: &str,
-    table: &'t BTreeMap<String, Spanned<Num>>,
-    name: &'t str,
+    table: &BTreeMap<String, Spanned<Num>>,
     overrides: &HashMap<String, f64>,
     out: &mut Env,
-    state: &mut HashMap<&'t str, u8>,
-    path: &mut Vec<String>,
 ) -> Result<(), FormatError> {
-    if overrides.contains_key(name) || state.get(name) == Some(&2) {
-        return Ok(());
-    }
-    let v = &table[name];
-    let item = format!("{prefix}parameters.{name}");
-    if state.get(name) == Some(&1) {
-        path.push(name.to_string());
-        let start = path.iter().position(|p| p == name).unwrap_or(0);
-        return Err(rep.at(
-            Some(v.span()),
-            item,
-            FormatErrorKind::ParameterCycle {
-                names: path[start..].to_vec(),
-            },
-        ));
-    }
-    state.insert(name, 1);
-    path.push(name.to_string());
-    let value = match v.get_ref() {
-        Num::Value(x) => *x,
-        Num::Expr(e) => {
-            // Resolve the local names the expression uses first.
-            for dep in names_in(e) {
-                if let Some((k, _)) = table.get_key_value(dep.as_str()) {
-                    resolve(rep, prefix, table, k, overrides, out, state, path)?;
-                }
-            }
-            let env = out.clone();
-            let mut lookup = |n: &str| env.get(n).ok_or(());
-            eval_expr(e, &mut lookup).map_err(|err| env.expr_error(rep, &item, v.span(), e, err))?
+    const OPEN: u8 = 1;
+    const DONE: u8 = 2;
+    let mut state: HashMap<&str, u8> = HashMap::with_capacity(table.len());
+    // (parameter, the local parameters its expression names, next to visit)
+    let mut stack: Vec<(&str, Vec<&str>, usize)> = Vec::new();
+    let deps = |name: &str| -> Vec<&str> {
+        match table[name].get_ref() {
+            Num::Value(_) => Vec::new(),
+            Num::Expr(e) => names_in(e)
+                .iter()
+                .filter_map(|d| table.get_key_value(d.as_str()).map(|(k, _)| k.as_str()))
+                .collect(),
         }
     };
-    if !value.is_finite() {
-        return Err(rep.at(
-            Some(v.span()),
-            item,
-            FormatErrorKind::BadParameter {
-                parameter: name.to_string(),
-                value,
-                expected: "a finite number".to_string(),
-            },
-        ));
+    for root in table.keys() {
+        let root = root.as_str();
+        if overrides.contains_key(root) || state.contains_key(root) {
+            continue;
+        }
+        state.insert(root, OPEN);
+        stack.push((root, deps(root), 0));
+        while let Some((name, names, next)) = stack.last_mut() {
+            if let Some(dep) = names.get(*next).copied() {
+                *next += 1;
+                if overrides.contains_key(dep) {
+                    continue;
+                }
+                match state.get(dep) {
+                    Some(&DONE) => {}
+                    Some(_) => {
+                        let start = stack.iter().position(|(n, _, _)| *n == dep).unwrap_or(0);
+                        let mut names: Vec<String> = stack[start..]
+                            .iter()
+                            .map(|(n, _, _)| n.to_string())
+                            .collect();
+                        names.push(dep.to_string());
+                        return Err(rep.at(
+                            Some(table[dep].span()),
+                            format!("{prefix}parameters.{dep}"),
+                            FormatErrorKind::ParameterCycle { names },
+                        ));
+                    }
+                    None => {
+                        state.insert(dep, OPEN);
+                        let d = deps(dep);
+                        stack.push((dep, d, 0));
+                    }
+                }
+                continue;
+            }
+            let name: &str = name;
+            let v = &table[name];
+            let item = || format!("{prefix}parameters.{name}");
+            let value = match v.get_ref() {
+                Num::Value(x) => *x,
+                Num::Expr(e) => {
+                    let env = &*out;
+                    let mut lookup = |n: &str| env.get(n).ok_or(());
+                    eval_expr(e, &mut lookup)
+                        .map_err(|err| env.expr_error(rep, &item(), v.span(), e, err))?
+                }
+            };
+            if !value.is_finite() {
+                return Err(rep.at(
+                    Some(v.span()),
+                    item(),
+                    FormatErrorKind::BadParameter {
+                        parameter: name.to_string(),
+                        value,
+                        expected: "a finite number".to_string(),
+                    },
+                ));
+            }
+            state.insert(name, DONE);
+            out.values.insert(name.to_string(), value);
+            stack.pop();
+        }
     }
-    path.pop();
-    state.insert(name, 2);
-    out.values.insert(name.to_string(), value);
     Ok(())
 }
 
@@ -191,6 +231,7 @@ fn names_in(e: &str) -> Vec<String> {
 struct Parser<'s, 'f> {
     s: &'s [u8],
     i: usize,
+    depth: usize,
     lookup: &'f mut dyn FnMut(&str) -> Result<f64, ()>,
 }
 
@@ -229,6 +270,19 @@ impl Parser<'_, '_> {
         Ok(v)
     }
     fn unary(&mut self) -> Result<f64, ExprError> {
+        // Every nesting (parentheses, a call, a sign, an exponent) passes
+        // here, so this bounds the recursion.
+        self.depth += 1;
+        if self.depth > MAX_EXPRESSION_DEPTH {
+            return self.err(&format!(
+                "nested more than {MAX_EXPRESSION_DEPTH} levels deep (parentheses, calls, signs and exponents), the limit"
+            ));
+        }
+        let v = self.unary_inner();
+        self.depth -= 1;
+        v
+    }
+    fn unary_inner(&mut self) -> Result<f64, ExprError> {
         match self.peek() {
             Some(b'-') => {
                 self.i += 1;
@@ -323,6 +377,7 @@ fn eval_expr(e: &str, lookup: &mut dyn FnMut(&str) -> Result<f64, ()>) -> Result
     let mut p = Parser {
         s: e.as_bytes(),
         i: 0,
+        depth: 0,
         lookup,
     };
     let v = p.expr()?;
@@ -364,6 +419,23 @@ mod tests {
         assert!(matches!(ev("(1"), Err(ExprError::Syntax(m)) if m.contains("`)`")));
         assert!(matches!(ev("1 2"), Err(ExprError::Syntax(m)) if m.contains("operator")));
         assert!(matches!(ev("cos(1)"), Err(ExprError::Syntax(m)) if m.contains("sqrt")));
+    }
+
+    #[test]
+    fn nesting_is_bounded_not_a_stack_overflow() {
+        let ok = format!("{}1{}", "(".repeat(200), ")".repeat(200));
+        assert_eq!(ev(&ok).unwrap(), 1.0);
+        for deep in [
+            format!("{}1{}", "(".repeat(50_000), ")".repeat(50_000)),
+            format!("{}1", "-".repeat(50_000)),
+            format!("{}1", "2^".repeat(50_000)),
+            format!("{}1{}", "sqrt(".repeat(50_000), ")".repeat(50_000)),
+        ] {
+            match ev(&deep) {
+                Err(ExprError::Syntax(m)) => assert!(m.contains("256 levels"), "{m}"),
+                other => panic!("expected a depth error, got {other:?}"),
+            }
+        }
     }
 
     #[test]

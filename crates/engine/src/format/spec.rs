@@ -8,11 +8,40 @@ use serde::Deserialize;
 use toml::Spanned;
 
 /// A number, or a string holding an expression over parameters.
-#[derive(Clone, Debug, Deserialize)]
-#[serde(untagged)]
+#[derive(Clone, Debug)]
 pub(crate) enum Num {
     Value(f64),
     Expr(String),
+}
+
+/// By hand rather than `#[serde(untagged)]`, which buffers every value
+/// first (a third of the load time of a 5000-element file).
+impl<'de> Deserialize<'de> for Num {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl serde::de::Visitor<'_> for V {
+            type Value = Num;
+            fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str("a number or a string with an expression over parameters")
+            }
+            fn visit_f64<E>(self, v: f64) -> Result<Num, E> {
+                Ok(Num::Value(v))
+            }
+            fn visit_i64<E>(self, v: i64) -> Result<Num, E> {
+                Ok(Num::Value(v as f64))
+            }
+            fn visit_u64<E>(self, v: u64) -> Result<Num, E> {
+                Ok(Num::Value(v as f64))
+            }
+            fn visit_str<E>(self, v: &str) -> Result<Num, E> {
+                Ok(Num::Expr(v.to_string()))
+            }
+            fn visit_string<E>(self, v: String) -> Result<Num, E> {
+                Ok(Num::Expr(v))
+            }
+        }
+        d.deserialize_any(V)
+    }
 }
 
 /// The whole file: the top-level scope plus fragment definitions.
@@ -28,7 +57,7 @@ pub(crate) struct FileSpec {
     #[serde(default)]
     pub inputs: BTreeMap<String, Spanned<SignalSpec>>,
     #[serde(default)]
-    pub elements: BTreeMap<String, Spanned<ElementSpec>>,
+    pub elements: BTreeMap<String, Spanned<Box<ElementSpec>>>,
     #[serde(default)]
     pub bonds: Vec<Spanned<toml::Value>>,
     #[serde(default)]
@@ -55,7 +84,7 @@ pub(crate) struct FragmentSpec {
     #[serde(default)]
     pub signal_ports: BTreeMap<String, Spanned<SignalSpec>>,
     #[serde(default)]
-    pub elements: BTreeMap<String, Spanned<ElementSpec>>,
+    pub elements: BTreeMap<String, Spanned<Box<ElementSpec>>>,
     #[serde(default)]
     pub bonds: Vec<Spanned<toml::Value>>,
     #[serde(default)]
@@ -199,7 +228,7 @@ pub(crate) struct Scope<'a> {
     pub parameters: &'a BTreeMap<String, Spanned<Num>>,
     pub inputs: &'a BTreeMap<String, Spanned<SignalSpec>>,
     pub signal_ports: Option<&'a BTreeMap<String, Spanned<SignalSpec>>>,
-    pub elements: &'a BTreeMap<String, Spanned<ElementSpec>>,
+    pub elements: &'a BTreeMap<String, Spanned<Box<ElementSpec>>>,
     pub bonds: &'a [Spanned<toml::Value>],
     pub ports: Option<&'a BTreeMap<String, Spanned<String>>>,
     pub aux: &'a BTreeMap<String, Spanned<AuxSpec>>,
