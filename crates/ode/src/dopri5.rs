@@ -3,9 +3,10 @@
 // Index loops over several parallel arrays read clearer than zipped iterators here.
 #![allow(clippy::needless_range_loop)]
 
-use super::{
+use crate::adaptive::{self, Control, Embedded};
+use crate::{
     Integrator, IntegratorError, IntegratorSettings, IntegratorStats, OdeSystem, check_call,
-    error_norm, min_step, step_after_accept, step_after_reject,
+    error_norm,
 };
 
 // Dormand & Prince (1980) coefficients, as in Hairer, Norsett & Wanner,
@@ -63,18 +64,11 @@ const E7: f64 = -1.0 / 40.0;
 /// ```
 #[derive(Debug, Clone)]
 pub struct Dopri5 {
-    rtol: f64,
-    atol: f64,
-    h_init: f64,
-    max_step: f64,
-    max_steps: usize,
-    /// Step proposed by the last accepted step, carried to the next call.
-    h_next: Option<f64>,
+    control: Control,
     k: [Vec<f64>; 7],
     y1: Vec<f64>,
     tmp: Vec<f64>,
     err: Vec<f64>,
-    stats: IntegratorStats,
 }
 
 impl Dopri5 {
@@ -84,17 +78,11 @@ impl Dopri5 {
     pub fn new(dim: usize, settings: &IntegratorSettings) -> Result<Self, IntegratorError> {
         settings.validate()?;
         Ok(Self {
-            rtol: settings.rtol,
-            atol: settings.atol,
-            h_init: settings.step,
-            max_step: settings.max_step,
-            max_steps: settings.max_steps,
-            h_next: None,
+            control: Control::new(settings),
             k: std::array::from_fn(|_| vec![0.0; dim]),
             y1: vec![0.0; dim],
             tmp: vec![0.0; dim],
             err: vec![0.0; dim],
-            stats: IntegratorStats::default(),
         })
     }
 
@@ -111,16 +99,16 @@ impl Dopri5 {
     ) -> Result<f64, IntegratorError> {
         check_call(self.y1.len(), sys.dim(), x.len(), t, t + h)?;
         sys.rhs(t, x, &mut self.k[0]);
-        self.stats.rhs_evals += 1;
-        let e = self.trial(sys, t, h, x);
+        self.control.stats.rhs_evals += 1;
+        let e = self.stages(sys, t, h, x);
         x.copy_from_slice(&self.y1);
-        self.stats.accepted += 1;
+        self.control.stats.accepted += 1;
         Ok(e)
     }
 
     /// Computes stages 2..7 from `k\[0\] = f(t, x)`; result in `y1`, returns
     /// the error norm (infinite when the trial produced NaN or inf).
-    fn trial<S: OdeSystem + ?Sized>(&mut self, sys: &mut S, t: f64, h: f64, x: &[f64]) -> f64 {
+    fn stages<S: OdeSystem + ?Sized>(&mut self, sys: &mut S, t: f64, h: f64, x: &[f64]) -> f64 {
         let n = x.len();
         let [k1, k2, k3, k4, k5, k6, k7] = &mut self.k;
         let tmp = &mut self.tmp;
@@ -150,17 +138,53 @@ impl Dopri5 {
                 x[i] + h * (B1 * k1[i] + B3 * k3[i] + B4 * k4[i] + B5 * k5[i] + B6 * k6[i]);
         }
         sys.rhs(t + h, &self.y1, k7);
-        self.stats.rhs_evals += 6;
+        self.control.stats.rhs_evals += 6;
         for i in 0..n {
             self.err[i] =
                 h * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
         }
-        let e = error_norm(&self.err, x, &self.y1, self.rtol, self.atol);
+        let e = error_norm(&self.err, x, &self.y1, self.control.rtol, self.control.atol);
         if e.is_finite() && self.y1.iter().all(|v| v.is_finite()) {
             e
         } else {
             f64::INFINITY
         }
+    }
+}
+
+impl Embedded for Dopri5 {
+    const EXPONENT: f64 = 0.2;
+
+    fn dim(&self) -> usize {
+        self.y1.len()
+    }
+
+    fn control(&mut self) -> &mut Control {
+        &mut self.control
+    }
+
+    /// `k[0] = f(t, x)`, evaluated afresh: after an accepted step it is
+    /// carried over from the last stage (FSAL) instead.
+    fn begin<S: OdeSystem + ?Sized>(&mut self, sys: &mut S, t: f64, x: &[f64]) {
+        sys.rhs(t, x, &mut self.k[0]);
+        self.control.stats.rhs_evals += 1;
+    }
+
+    fn trial<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        t: f64,
+        _t_end: f64,
+        h: f64,
+        x: &[f64],
+    ) -> Result<f64, IntegratorError> {
+        Ok(self.stages(sys, t, h, x))
+    }
+
+    fn accept(&mut self, x: &mut [f64]) {
+        x.copy_from_slice(&self.y1);
+        let (a, b) = self.k.split_at_mut(6);
+        a[0].copy_from_slice(&b[0]);
     }
 }
 
@@ -172,56 +196,30 @@ impl Integrator for Dopri5 {
         t1: f64,
         x: &mut [f64],
     ) -> Result<(), IntegratorError> {
-        check_call(self.y1.len(), sys.dim(), x.len(), t0, t1)?;
-        let mut t = t0;
-        let mut h = self.h_next.unwrap_or(self.h_init).min(self.max_step);
-        let mut steps = 0usize;
-        // k[0] = f(t, x): evaluated afresh at t0, then reused from k[6] (FSAL)
-        // within this call only.
-        if t1 > t0 {
-            sys.rhs(t, x, &mut self.k[0]);
-            self.stats.rhs_evals += 1;
-        }
-        while t < t1 {
-            if steps >= self.max_steps {
-                return Err(IntegratorError::MaxStepsExceeded {
-                    max_steps: self.max_steps,
-                    t0,
-                    t1,
-                    t,
-                });
-            }
-            steps += 1;
-            let remaining = t1 - t;
-            // Stretch a step that would leave a sliver shorter than 1 % of h.
-            let last = h >= remaining * 0.99;
-            let h_try = if last { remaining } else { h };
-            if h_try < min_step(t) && !last {
-                return Err(IntegratorError::StepSizeTooSmall { t, h: h_try });
-            }
-            let e = self.trial(sys, t, h_try, x);
-            if e <= 1.0 {
-                t = if last { t1 } else { t + h_try };
-                x.copy_from_slice(&self.y1);
-                let (a, b) = self.k.split_at_mut(6);
-                a[0].copy_from_slice(&b[0]);
-                self.stats.accepted += 1;
-                h = step_after_accept(h, h_try, e, 0.2, self.max_step, last);
-            } else {
-                self.stats.rejected += 1;
-                h = step_after_reject(t, h_try, e, 0.2)?;
-            }
-        }
-        self.h_next = Some(h);
-        Ok(())
+        adaptive::integrate(self, sys, t0, t1, x)
     }
 
     fn stats(&self) -> IntegratorStats {
-        self.stats
+        self.control.stats
     }
 
     fn reset(&mut self) {
-        self.stats = IntegratorStats::default();
-        self.h_next = None;
+        self.control.reset();
+    }
+}
+
+impl Dopri5 {
+    /// One accepted step from `(t, x)` toward `t_end` (never past it);
+    /// returns the time reached. `fresh`: `x` was set or changed since the
+    /// last step, so `f(t, x)` is evaluated anew.
+    pub(crate) fn step_toward<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        t: f64,
+        t_end: f64,
+        x: &mut [f64],
+        fresh: bool,
+    ) -> Result<f64, IntegratorError> {
+        adaptive::step(self, sys, t, t_end, x, fresh)
     }
 }

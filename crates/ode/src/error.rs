@@ -108,6 +108,15 @@ pub enum IntegratorError {
         /// Where it happened \[s\].
         t: f64,
     },
+    /// Dense output asked for outside the last step.
+    OutsideStep {
+        /// The time asked for \[s\].
+        t: f64,
+        /// Start of the last step \[s\].
+        start: f64,
+        /// End of the last step \[s\].
+        end: f64,
+    },
     /// A bad setting.
     Setting(SettingError),
 }
@@ -135,6 +144,10 @@ impl fmt::Display for IntegratorError {
             ),
             Self::NonFinite { t } => write!(f, "state became non-finite at t = {t} s"),
             Self::Singular { t } => write!(f, "singular iteration matrix at t = {t} s"),
+            Self::OutsideStep { t, start, end } => write!(
+                f,
+                "t = {t} s is outside the last step [{start}, {end}] s (dense output interpolates within it only)"
+            ),
             Self::Setting(e) => e.fmt(f),
         }
     }

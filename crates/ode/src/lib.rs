@@ -1,6 +1,8 @@
 //! Numerical integration of `x' = f(t, x)` from `t0` to `t1`.
 //!
-//! Three methods behind one trait, [`Integrator`]:
+//! Three methods behind one trait, [`Integrator`] (and, chosen at run time,
+//! [`AnyIntegrator`]); [`Solver`] steps any of them one accepted step at a
+//! time with dense output (`interpolate(t)` within the last step):
 //!
 //! * [`Rk4`]: classical fixed-step Runge-Kutta of order 4;
 //! * [`Dopri5`]: adaptive Dormand-Prince 5(4) with error control;
@@ -13,17 +15,24 @@
 //! past `t1`. The runner therefore integrates piecewise between controller
 //! ticks, so a change of input at a tick is never stepped across. The
 //! adaptive methods do not reuse a derivative from the previous call (no
-//! FSAL carry-over), because the inputs may have changed at `t0`.
+//! FSAL carry-over), because the inputs may have changed at `t0`. The two
+//! adaptive methods share one step-size driver (`adaptive.rs`): they differ
+//! only in how a trial step and its error estimate are computed.
+//!
+//! This crate has no dependencies: it knows nothing but `f(t, x, dx)`.
 
+mod adaptive;
 mod dopri5;
 mod lu;
 mod rk4;
 mod rosenbrock;
+mod solver;
 
 pub use dopri5::Dopri5;
 pub use lu::DenseLu;
 pub use rk4::Rk4;
 pub use rosenbrock::Ros34pw2;
+pub use solver::Solver;
 
 mod error;
 mod matrix;
@@ -202,6 +211,25 @@ impl AnyIntegrator {
             IntegratorKind::Dopri5 => Self::Dopri5(Dopri5::new(dim, settings)?),
             IntegratorKind::Implicit => Self::Implicit(Ros34pw2::new(dim, settings)?),
         })
+    }
+}
+
+impl AnyIntegrator {
+    /// One accepted step from `(t, x)` toward `t_end`; `fresh`: `x` was
+    /// set since the last step.
+    pub(crate) fn step_toward<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        t: f64,
+        t_end: f64,
+        x: &mut [f64],
+        fresh: bool,
+    ) -> Result<f64, IntegratorError> {
+        match self {
+            Self::Rk4(i) => i.step_toward(sys, t, t_end, x),
+            Self::Dopri5(i) => i.step_toward(sys, t, t_end, x, fresh),
+            Self::Implicit(i) => i.step_toward(sys, t, t_end, x, fresh),
+        }
     }
 }
 

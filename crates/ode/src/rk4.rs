@@ -80,6 +80,35 @@ impl Rk4 {
     }
 }
 
+impl Rk4 {
+    /// One step from `(t, x)` toward `t_end`: of the full step, or of what
+    /// is left when that is less than 1.01 steps (so no sliver remains).
+    pub(crate) fn step_toward<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        t: f64,
+        t_end: f64,
+        x: &mut [f64],
+    ) -> Result<f64, IntegratorError> {
+        check_call(self.k1.len(), sys.dim(), x.len(), t, t_end)?;
+        let remaining = t_end - t;
+        if remaining <= 0.0 {
+            return Ok(t);
+        }
+        let (h, t_next) = if remaining <= 1.01 * self.step {
+            (remaining, t_end)
+        } else {
+            (self.step, t + self.step)
+        };
+        self.one_step(sys, t, h, x);
+        if x.iter().all(|v| v.is_finite()) {
+            Ok(t_next)
+        } else {
+            Err(IntegratorError::NonFinite { t: t_next })
+        }
+    }
+}
+
 impl Integrator for Rk4 {
     fn integrate<S: OdeSystem + ?Sized>(
         &mut self,

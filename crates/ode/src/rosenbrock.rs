@@ -5,9 +5,10 @@
 // Coefficients as published, to the digits given.
 #![allow(clippy::excessive_precision)]
 
-use super::{
+use crate::adaptive::{self, Control, Embedded};
+use crate::{
     DenseLu, Integrator, IntegratorError, IntegratorSettings, IntegratorStats, Matrix, OdeSystem,
-    check_call, error_norm, step_after_accept, step_after_reject,
+    check_call, error_norm,
 };
 
 // ROS34PW2 (Rang & Angermann, BIT 45, 2005): 4 stages, order 3, embedded
@@ -73,12 +74,9 @@ const BH: [f64; 4] = [
 /// ```
 #[derive(Debug, Clone)]
 pub struct Ros34pw2 {
-    rtol: f64,
-    atol: f64,
-    h_init: f64,
-    max_step: f64,
-    max_steps: usize,
-    h_next: Option<f64>,
+    control: Control,
+    /// The linearisation is valid at the current `(t, x)`.
+    fresh: bool,
     jac: Matrix,
     lu: DenseLu,
     f0: Vec<f64>,
@@ -89,7 +87,6 @@ pub struct Ros34pw2 {
     ftmp: Vec<f64>,
     y1: Vec<f64>,
     err: Vec<f64>,
-    stats: IntegratorStats,
 }
 
 impl Ros34pw2 {
@@ -98,12 +95,8 @@ impl Ros34pw2 {
     pub fn new(dim: usize, settings: &IntegratorSettings) -> Result<Self, IntegratorError> {
         settings.validate()?;
         Ok(Self {
-            rtol: settings.rtol,
-            atol: settings.atol,
-            h_init: settings.step,
-            max_step: settings.max_step,
-            max_steps: settings.max_steps,
-            h_next: None,
+            control: Control::new(settings),
+            fresh: false,
             jac: Matrix::zeros(dim),
             lu: DenseLu::new(dim),
             f0: vec![0.0; dim],
@@ -114,7 +107,6 @@ impl Ros34pw2 {
             ftmp: vec![0.0; dim],
             y1: vec![0.0; dim],
             err: vec![0.0; dim],
-            stats: IntegratorStats::default(),
         })
     }
 
@@ -143,13 +135,13 @@ impl Ros34pw2 {
         for i in 0..n {
             self.ft[i] = (self.ftmp[i] - self.f0[i]) / dt;
         }
-        self.stats.rhs_evals += n as u64 + 2;
-        self.stats.jacobians += 1;
+        self.control.stats.rhs_evals += n as u64 + 2;
+        self.control.stats.jacobians += 1;
     }
 
     /// One trial step of size `h` from the linearisation at `(t, x)`;
     /// result in `y1`, returns the error norm (infinite if non-finite).
-    fn trial<S: OdeSystem + ?Sized>(
+    fn stages<S: OdeSystem + ?Sized>(
         &mut self,
         sys: &mut S,
         t: f64,
@@ -189,7 +181,7 @@ impl Ros34pw2 {
                 self.ftmp.copy_from_slice(&self.f0);
             } else {
                 sys.rhs(t + C[s] * h, &self.tmp, &mut self.ftmp);
-                self.stats.rhs_evals += 1;
+                self.control.stats.rhs_evals += 1;
             }
             let ks = &mut self.k[s];
             for i in 0..n {
@@ -213,7 +205,7 @@ impl Ros34pw2 {
             self.y1[i] = y;
             self.err[i] = e;
         }
-        let e = error_norm(&self.err, x, &self.y1, self.rtol, self.atol);
+        let e = error_norm(&self.err, x, &self.y1, self.control.rtol, self.control.atol);
         Ok(if e.is_finite() && self.y1.iter().all(|v| v.is_finite()) {
             e
         } else {
@@ -232,10 +224,48 @@ impl Ros34pw2 {
     ) -> Result<f64, IntegratorError> {
         check_call(self.y1.len(), sys.dim(), x.len(), t, t + h)?;
         self.linearise(sys, t, t + h, x);
-        let e = self.trial(sys, t, h, x)?;
+        let e = self.stages(sys, t, h, x)?;
         x.copy_from_slice(&self.y1);
-        self.stats.accepted += 1;
+        self.control.stats.accepted += 1;
         Ok(e)
+    }
+}
+
+impl Embedded for Ros34pw2 {
+    const EXPONENT: f64 = 1.0 / 3.0;
+
+    fn dim(&self) -> usize {
+        self.y1.len()
+    }
+
+    fn control(&mut self) -> &mut Control {
+        &mut self.control
+    }
+
+    fn begin<S: OdeSystem + ?Sized>(&mut self, _sys: &mut S, _t: f64, _x: &[f64]) {
+        self.fresh = false;
+    }
+
+    /// Linearises at `(t, x)` first unless that was done for an earlier,
+    /// rejected trial from the same point.
+    fn trial<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        t: f64,
+        t_end: f64,
+        h: f64,
+        x: &[f64],
+    ) -> Result<f64, IntegratorError> {
+        if !self.fresh {
+            self.linearise(sys, t, t_end, x);
+            self.fresh = true;
+        }
+        self.stages(sys, t, h, x)
+    }
+
+    fn accept(&mut self, x: &mut [f64]) {
+        x.copy_from_slice(&self.y1);
+        self.fresh = false;
     }
 }
 
@@ -247,50 +277,29 @@ impl Integrator for Ros34pw2 {
         t1: f64,
         x: &mut [f64],
     ) -> Result<(), IntegratorError> {
-        check_call(self.y1.len(), sys.dim(), x.len(), t0, t1)?;
-        let mut t = t0;
-        let mut h = self.h_next.unwrap_or(self.h_init).min(self.max_step);
-        let mut steps = 0usize;
-        let mut fresh = false; // linearisation valid at the current (t, x)
-        while t < t1 {
-            if steps >= self.max_steps {
-                return Err(IntegratorError::MaxStepsExceeded {
-                    max_steps: self.max_steps,
-                    t0,
-                    t1,
-                    t,
-                });
-            }
-            steps += 1;
-            if !fresh {
-                self.linearise(sys, t, t1, x);
-                fresh = true;
-            }
-            let remaining = t1 - t;
-            let last = h >= remaining * 0.99;
-            let h_try = if last { remaining } else { h };
-            let e = self.trial(sys, t, h_try, x)?;
-            if e <= 1.0 {
-                t = if last { t1 } else { t + h_try };
-                x.copy_from_slice(&self.y1);
-                fresh = false;
-                self.stats.accepted += 1;
-                h = step_after_accept(h, h_try, e, 1.0 / 3.0, self.max_step, last);
-            } else {
-                self.stats.rejected += 1;
-                h = step_after_reject(t, h_try, e, 1.0 / 3.0)?;
-            }
-        }
-        self.h_next = Some(h);
-        Ok(())
+        adaptive::integrate(self, sys, t0, t1, x)
     }
 
     fn stats(&self) -> IntegratorStats {
-        self.stats
+        self.control.stats
     }
 
     fn reset(&mut self) {
-        self.stats = IntegratorStats::default();
-        self.h_next = None;
+        self.control.reset();
+    }
+}
+
+impl Ros34pw2 {
+    /// One accepted step from `(t, x)` toward `t_end` (never past it);
+    /// returns the time reached.
+    pub(crate) fn step_toward<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        t: f64,
+        t_end: f64,
+        x: &mut [f64],
+        fresh: bool,
+    ) -> Result<f64, IntegratorError> {
+        adaptive::step(self, sys, t, t_end, x, fresh)
     }
 }

@@ -343,3 +343,121 @@ fn reset_repeats_bit_for_bit() {
     let b = run(&mut integ);
     assert_eq!(a.to_bits(), b.to_bits());
 }
+
+/// x'' = -x as a first-order system; exact x = cos t, v = -sin t.
+struct Oscillator;
+
+impl OdeSystem for Oscillator {
+    fn dim(&self) -> usize {
+        2
+    }
+    fn rhs(&mut self, _t: f64, x: &[f64], dx: &mut [f64]) {
+        dx[0] = x[1];
+        dx[1] = -x[0];
+    }
+}
+
+fn settings(kind: IntegratorKind) -> IntegratorSettings {
+    IntegratorSettings {
+        kind,
+        step: 1e-2,
+        rtol: 1e-9,
+        atol: 1e-12,
+        ..Default::default()
+    }
+}
+
+#[test]
+fn stepping_repeats_integrate_bit_for_bit() {
+    for kind in [
+        IntegratorKind::Rk4,
+        IntegratorKind::Dopri5,
+        IntegratorKind::Implicit,
+    ] {
+        let s = settings(kind);
+        let mut whole = AnyIntegrator::new(&s, 2).unwrap();
+        let mut x = [1.0, 0.0];
+        whole.integrate(&mut Oscillator, 0.0, 3.0, &mut x).unwrap();
+        let mut solver = Solver::new(&s, 0.0, &[1.0, 0.0]).unwrap();
+        let mut n = 0;
+        while solver.t() < 3.0 {
+            solver.step(&mut Oscillator, 3.0).unwrap();
+            n += 1;
+        }
+        assert_eq!(solver.t(), 3.0, "{kind:?}");
+        if kind != IntegratorKind::Rk4 {
+            // RK4's integrate splits [0, 3] into equal steps; the solver
+            // takes full steps. The adaptive ones follow one controller.
+            assert_eq!(solver.state(), x, "{kind:?}");
+            assert_eq!(solver.stats(), whole.stats(), "{kind:?}");
+        }
+        assert!((solver.state()[0] - 3f64.cos()).abs() < 1e-6, "{kind:?}");
+        assert_eq!(n as u64, solver.stats().accepted, "{kind:?}");
+        assert_eq!(solver.dense_evaluations(), n as u64 + 1);
+    }
+}
+
+#[test]
+fn dense_output_is_accurate_within_each_step() {
+    for (kind, tol) in [
+        (IntegratorKind::Rk4, 1e-8),
+        (IntegratorKind::Dopri5, 1e-6),
+        (IntegratorKind::Implicit, 1e-5),
+    ] {
+        let mut solver = Solver::new(&settings(kind), 0.0, &[1.0, 0.0]).unwrap();
+        let mut out = [0.0; 2];
+        let mut worst = 0.0f64;
+        while solver.t() < 2.0 {
+            solver.step(&mut Oscillator, 2.0).unwrap();
+            let (a, b) = solver.last_step();
+            for q in [0.0, 0.25, 0.5, 0.75, 1.0] {
+                let t = a + q * (b - a);
+                solver.interpolate(t, &mut out).unwrap();
+                worst = worst
+                    .max((out[0] - t.cos()).abs())
+                    .max((out[1] + t.sin()).abs());
+            }
+            // The ends are the step's own states.
+            solver.interpolate(b, &mut out).unwrap();
+            assert_eq!(out, solver.state());
+        }
+        assert!(worst < tol, "{kind:?}: {worst}");
+        let (a, b) = solver.last_step();
+        assert!(matches!(
+            solver.interpolate(b + 1.0, &mut out),
+            Err(IntegratorError::OutsideStep { .. })
+        ));
+        assert!(solver.interpolate(a - 1.0, &mut out).is_err());
+        assert!(solver.interpolate(a, &mut [0.0; 3]).is_err());
+    }
+}
+
+#[test]
+fn solver_restarts_after_set_state_and_checks_sizes() {
+    let s = settings(IntegratorKind::Dopri5);
+    let mut solver = Solver::new(&s, 0.0, &[1.0, 0.0]).unwrap();
+    solver.step(&mut Oscillator, 1.0).unwrap();
+    solver.set_state(5.0, &[0.0, 1.0]).unwrap();
+    assert_eq!(solver.last_step(), (5.0, 5.0));
+    while solver.t() < 6.0 {
+        solver.step(&mut Oscillator, 6.0).unwrap();
+    }
+    // x = sin(t - 5).
+    assert!((solver.state()[0] - 1f64.sin()).abs() < 1e-7);
+    assert!(solver.set_state(0.0, &[1.0]).is_err());
+    assert!(solver.step(&mut Decay1, 7.0).is_err());
+    assert_eq!(solver.step(&mut Oscillator, 0.0).unwrap(), 6.0);
+    assert!(Solver::new(&s, f64::NAN, &[1.0, 0.0]).is_err());
+}
+
+/// One state; only its dimension matters.
+struct Decay1;
+
+impl OdeSystem for Decay1 {
+    fn dim(&self) -> usize {
+        1
+    }
+    fn rhs(&mut self, _t: f64, x: &[f64], dx: &mut [f64]) {
+        dx[0] = -x[0];
+    }
+}
