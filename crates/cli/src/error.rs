@@ -38,6 +38,9 @@ pub enum CliError {
     /// the run file or flag and the key.
     #[error(transparent)]
     Simulate(#[from] crate::commands::simulate::SimulateError),
+    /// A `test` command failed; the message names the procedure, file or folder.
+    #[error(transparent)]
+    Test(Box<crate::commands::test::TestError>),
     /// Encoding JSON failed.
     #[error("cannot encode the JSON output: {0}")]
     Json(#[from] serde_json::Error),

@@ -16,6 +16,7 @@
 //! bondsim demo [--out DIR] [--force]        the paper's Figs. 8-14 and a summary
 //! bondsim sweep SWEEP.toml --out DIR [--jobs N] [--shard K/N] [--resume] [--force] [--traces]
 //! bondsim sweep merge DIR... --out DIR      join the shards of a sweep
+//! bondsim test PROCEDURE [--vehicle P.toml] [--control none,steer,brake] [--out DIR]
 //! ```
 //!
 //! Errors are printed to stderr as `error: FILE:LINE:COLUMN: ITEM: WHAT`
@@ -58,6 +59,8 @@ enum Command {
     /// Run a parameter sweep or Monte Carlo study (results.csv, summary, figures),
     /// or merge the shards of one (`sweep merge`).
     Sweep(commands::sweep::SweepArgs),
+    /// Run a standard vehicle-safety test (fmvss126, r140, ...): report.md, report.json, figures.
+    Test(commands::test::TestArgs),
 }
 
 fn run(cli: Cli, out: &mut dyn Write) -> Result<(), CliError> {
@@ -67,6 +70,7 @@ fn run(cli: Cli, out: &mut dyn Write) -> Result<(), CliError> {
         Command::Simulate(args) => commands::simulate::run(args, out),
         Command::Demo(args) => commands::demo::run(args, out),
         Command::Sweep(args) => commands::sweep::run(args, out),
+        Command::Test(args) => commands::test::run(args, out),
     }
 }
 

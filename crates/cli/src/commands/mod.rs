@@ -7,3 +7,4 @@ pub mod model;
 pub mod run;
 pub mod simulate;
 pub mod sweep;
+pub mod test;

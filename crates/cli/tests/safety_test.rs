@@ -1,0 +1,113 @@
+//! `bondsim test`: a procedure end to end, and every kind of bad input
+//! giving a message and exit status 1, never a panic.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn bondsim(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_bondsim"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8(o.stderr.clone()).unwrap()
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("bondsim-test-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+#[test]
+fn fmvss126_writes_report_and_figures() {
+    let out = tmp("fmvss126");
+    let vehicle = root().join("vehicle/variants/rear_heavy.toml");
+    let o = bondsim(&[
+        "test",
+        "fmvss126",
+        "--vehicle",
+        vehicle.to_str().unwrap(),
+        "--control",
+        "none",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    for f in [
+        "report.md",
+        "report.json",
+        "sis_ay_vs_angle.png",
+        "swd_yaw_rate.png",
+        "manifest.json",
+    ] {
+        assert!(out.join(f).is_file(), "{f} missing");
+    }
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap()).unwrap();
+    assert_eq!(j["pass"], false);
+    assert!(j["A_deg"].as_f64().unwrap() > 10.0);
+    assert!(!j["runs"].as_array().unwrap().is_empty());
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+#[test]
+fn bad_input_is_a_message() {
+    let out = tmp("bad");
+    let o_s = out.to_str().unwrap();
+    let o = bondsim(&["test", "fmvss999", "--out", o_s]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("unknown test procedure `fmvss999`") && stderr(&o).contains("fmvss126"),
+        "{}",
+        stderr(&o)
+    );
+    let o = bondsim(&["test", "fmvss126", "--control", "abs", "--out", o_s]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("unknown control `abs`"),
+        "{}",
+        stderr(&o)
+    );
+    let o = bondsim(&[
+        "test",
+        "fmvss126",
+        "--vehicle",
+        "/nonexistent/car.toml",
+        "--out",
+        o_s,
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("/nonexistent/car.toml"),
+        "{}",
+        stderr(&o)
+    );
+    // A test file: missing, without `procedure`, with an unknown key.
+    let o = bondsim(&["test", "/nonexistent/t.toml", "--out", o_s]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("/nonexistent/t.toml"), "{}", stderr(&o));
+    let dir = tmp("files");
+    std::fs::create_dir_all(&dir).unwrap();
+    let f = dir.join("t.toml");
+    std::fs::write(&f, "[test]\ncontrol = [\"none\"]\n").unwrap();
+    let o = bondsim(&["test", f.to_str().unwrap(), "--out", o_s]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("t.toml") && stderr(&o).contains("procedure"),
+        "{}",
+        stderr(&o)
+    );
+    std::fs::write(&f, "[test]\nprocedure = \"fmvss126\"\nspeed = 3\n").unwrap();
+    let o = bondsim(&["test", f.to_str().unwrap(), "--out", o_s]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("speed"), "{}", stderr(&o));
+    assert!(!stderr(&o).contains("panicked"));
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -1,0 +1,72 @@
+//! Standard vehicle-safety test procedures, run on the bondsim vehicle and
+//! judged against their criteria.
+//!
+//! | procedure | module | what |
+//! |---|---|---|
+//! | `fmvss126` (alias `r140`) | [`fmvss126`] | ESC: slowly increasing steer for A, then sine with dwell from 1.5 A; yaw-rate ratios and lateral displacement |
+//!
+//! Every procedure runs the car once per [`Control`] variant (uncontrolled
+//! and with each of the paper's yaw controllers), and returns a
+//! [`report::Report`]: measured values, criteria with limit, margin and
+//! verdict, and the data of its figures (drawn by the CLI).
+//!
+//! ```no_run
+//! use bondsim_safety::{Control, Procedure, TestSetup};
+//! let setup = TestSetup::new(Default::default(), vec![Control::None, Control::Steer]);
+//! let report = Procedure::from_name("fmvss126").unwrap().run(&setup).unwrap();
+//! println!("{}", report.markdown());
+//! ```
+
+#![warn(missing_docs)]
+
+pub mod bicycle;
+pub mod fmvss126;
+pub mod report;
+pub mod setup;
+
+pub use report::Report;
+pub use setup::{Control, RunSpec, SafetyError, TestSetup};
+
+/// A standard test procedure.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Procedure {
+    /// FMVSS 126 sine with dwell (also UN R140's name `r140`).
+    Fmvss126 {
+        /// Reported under UN R140's name.
+        r140: bool,
+    },
+}
+
+/// The names [`Procedure::from_name`] knows.
+pub const PROCEDURES: [&str; 2] = ["fmvss126", "r140"];
+
+impl Procedure {
+    /// The procedure called `name` (case-insensitive).
+    pub fn from_name(name: &str) -> Result<Self, SafetyError> {
+        Ok(match name.to_ascii_lowercase().as_str() {
+            "fmvss126" | "fmvss-126" => Self::Fmvss126 { r140: false },
+            "r140" | "unr140" | "un-r140" => Self::Fmvss126 { r140: true },
+            _ => {
+                return Err(SafetyError::UnknownProcedure {
+                    name: name.to_string(),
+                    known: PROCEDURES.join(", "),
+                });
+            }
+        })
+    }
+
+    /// The procedure's name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Fmvss126 { r140: false } => "fmvss126",
+            Self::Fmvss126 { r140: true } => "r140",
+        }
+    }
+
+    /// Runs the procedure for every control variant of `setup`.
+    pub fn run(self, setup: &TestSetup) -> Result<Report, SafetyError> {
+        match self {
+            Self::Fmvss126 { r140 } => fmvss126::run(setup, r140),
+        }
+    }
+}
