@@ -23,29 +23,30 @@ fn input(name: &str) -> usize {
     ReferenceModel::input_index(name).unwrap_or_else(|| panic!("no input {name}"))
 }
 
-/// One classical fourth-order Runge-Kutta step of length `h`.
+/// The reference model with inputs `u`, as an ODE system.
+struct Reference<'a> {
+    model: &'a ReferenceModel,
+    u: &'a [f64; NU],
+}
+
+impl bondsim_ode::OdeSystem for Reference<'_> {
+    fn dim(&self) -> usize {
+        NS
+    }
+    fn rhs(&mut self, _t: f64, x: &[f64], dx: &mut [f64]) {
+        self.model.derivatives(x, self.u, dx);
+    }
+}
+
+/// One classical fourth-order Runge-Kutta step of length `h` (bondsim-ode's
+/// `Rk4`).
 fn rk4_step(model: &ReferenceModel, x: &mut [f64; NS], u: &[f64; NU], h: f64) {
-    let mut k1 = [0.0; NS];
-    let mut k2 = [0.0; NS];
-    let mut k3 = [0.0; NS];
-    let mut k4 = [0.0; NS];
-    let mut tmp = [0.0; NS];
-    model.derivatives(x, u, &mut k1);
-    for j in 0..NS {
-        tmp[j] = x[j] + 0.5 * h * k1[j];
-    }
-    model.derivatives(&tmp, u, &mut k2);
-    for j in 0..NS {
-        tmp[j] = x[j] + 0.5 * h * k2[j];
-    }
-    model.derivatives(&tmp, u, &mut k3);
-    for j in 0..NS {
-        tmp[j] = x[j] + h * k3[j];
-    }
-    model.derivatives(&tmp, u, &mut k4);
-    for j in 0..NS {
-        x[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
-    }
+    use bondsim_ode::Integrator;
+    let mut integ = bondsim_ode::Rk4::new(NS, h).expect("a positive step");
+    // A non-finite result is left in `x` for the caller's checks.
+    let _finite = integ
+        .integrate(&mut Reference { model, u }, 0.0, h, x)
+        .is_ok();
 }
 
 fn to_array(x: Vec<f64>) -> [f64; NS] {

@@ -1,10 +1,28 @@
-//! Test helpers: a fixed-step RK4 over the vehicle model.
+//! Test helpers: fixed-step RK4 (from bondsim-ode) over the vehicle model.
 #![allow(dead_code)]
 
 use bondsim_engine::Evaluator;
+use bondsim_ode::{Integrator, OdeSystem, Rk4};
 
-/// Advances `x` by `steps` RK4 steps of `h` with inputs from `u(t)`, calling
-/// `each(t, x)` after every step. Returns false if `each` asked to stop.
+/// The model with inputs held over one step, as an ODE system.
+struct Held<'a> {
+    ev: &'a mut Evaluator,
+    u: Vec<f64>,
+    n: usize,
+}
+
+impl OdeSystem for Held<'_> {
+    fn dim(&self) -> usize {
+        self.n
+    }
+    fn rhs(&mut self, t: f64, x: &[f64], dx: &mut [f64]) {
+        self.ev.derivatives(t, x, &self.u, dx);
+    }
+}
+
+/// Advances `x` by `steps` RK4 steps of `h` (bondsim-ode's [`Rk4`]) with
+/// inputs from `u(t)` held over each step, calling `each(t, x)` after every
+/// step. Returns false if `each` asked to stop.
 pub fn rk4(
     ev: &mut Evaluator,
     x: &mut [f64],
@@ -15,32 +33,13 @@ pub fn rk4(
     mut each: impl FnMut(f64, &[f64]) -> bool,
 ) -> bool {
     let n = x.len();
-    let (mut k1, mut k2, mut k3, mut k4, mut tmp) = (
-        vec![0.0; n],
-        vec![0.0; n],
-        vec![0.0; n],
-        vec![0.0; n],
-        vec![0.0; n],
-    );
+    let mut integ = Rk4::new(n, h).expect("a positive step");
     for i in 0..steps {
         let t = t0 + i as f64 * h;
-        let u0 = u(t);
-        ev.derivatives(t, x, &u0, &mut k1);
-        for j in 0..n {
-            tmp[j] = x[j] + 0.5 * h * k1[j];
-        }
-        ev.derivatives(t + 0.5 * h, &tmp, &u0, &mut k2);
-        for j in 0..n {
-            tmp[j] = x[j] + 0.5 * h * k2[j];
-        }
-        ev.derivatives(t + 0.5 * h, &tmp, &u0, &mut k3);
-        for j in 0..n {
-            tmp[j] = x[j] + h * k3[j];
-        }
-        ev.derivatives(t + h, &tmp, &u0, &mut k4);
-        for j in 0..n {
-            x[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
-        }
+        let mut sys = Held { ev, u: u(t), n };
+        // The only error of a one-step RK4 call is a non-finite result,
+        // which is left in `x` for `each` to see, as before.
+        let _finite = integ.integrate(&mut sys, t, t + h, x).is_ok();
         if !each(t + h, x) {
             return false;
         }
