@@ -41,6 +41,8 @@ const FIGURES: &[&str] = &[
     "fig12_yaw_brake_control.png",
     "fig13_brake_current_rl.png",
     "fig14_forward_speed.png",
+    "fig15_yaw_brake_measured_reference.png",
+    "fig16_brake_current_rl_measured_reference.png",
 ];
 
 const RUN_FIGURES: &[&str] = &[
@@ -174,7 +176,13 @@ fn demo_writes_every_figure_trace_and_summary() {
     for f in FIGURES {
         assert_png(&dir.join(f));
     }
-    for case in ["uncontrolled", "steer_control", "brake_control"] {
+    let names = [
+        "uncontrolled",
+        "steer_control",
+        "brake_control",
+        "brake_control_measured",
+    ];
+    for case in names {
         assert_eq!(
             assert_trace(&dir.join(&format!("{case}.csv"))),
             1001,
@@ -186,25 +194,30 @@ fn demo_writes_every_figure_trace_and_summary() {
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
     let cases = json["cases"].as_array().unwrap();
-    assert_eq!(cases.len(), 3);
+    assert_eq!(cases.len(), 4);
     let out = stdout(&o);
-    for (case, row) in ["uncontrolled", "steer_control", "brake_control"]
-        .iter()
-        .zip(cases)
-    {
+    for (case, row) in names.iter().zip(cases) {
         assert!(md.contains(&format!("| {case} |")), "{md}");
         assert!(out.contains(case), "{out}");
         assert_eq!(row["case"], *case);
     }
     // The paper's story: about 80 % of the neutral-steer yaw rate without
-    // control, the reference with either controller; the brake controller
-    // slows the car and uses the left-rear brake, the steering one does not.
+    // control, the reference with the steering controller; the brake
+    // controller (reference at the initial speed) slows the car and loses it
+    // (Fig. 12: 0.40 of U0 delta / L over t >= 5 s), and with the reference
+    // at the measured speed (our improvement) it keeps it; the brake
+    // controller uses the left-rear brake, the steering one does not.
     let num = |k: usize, key: &str| cases[k][key].as_f64().unwrap();
     assert!((num(0, "yaw_rate_ratio") - 0.8).abs() < 0.05, "{json}");
     assert!((num(0, "ay_mean_g") - 0.2).abs() < 0.03, "{json}");
     assert!(num(0, "ay_min_g") < num(0, "ay_mean_g") && num(0, "ay_mean_g") < num(0, "ay_max_g"));
     assert!((num(1, "yaw_rate_ratio") - 1.0).abs() < 0.05, "{json}");
-    assert!((num(2, "yaw_rate_ratio") - 1.0).abs() < 0.05, "{json}");
+    assert!((num(2, "yaw_rate_ratio") - 0.403).abs() < 0.03, "{json}");
+    assert!((num(3, "yaw_rate_ratio") - 1.0).abs() < 0.005, "{json}");
+    assert!(
+        num(2, "final_speed") < 0.1 && num(3, "final_speed") > 7.0,
+        "{json}"
+    );
     assert!(num(1, "peak_steer_current") > 0.0 && num(1, "peak_brake_current_rl") == 0.0);
     assert!(num(2, "peak_brake_current_rl") > 0.0 && num(2, "peak_steer_current") == 0.0);
     assert!(num(2, "final_speed") < num(1, "final_speed"), "{json}");

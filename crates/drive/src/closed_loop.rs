@@ -7,8 +7,9 @@
 //!   integration) and offers the signals `handwheel_angle` \[rad\],
 //!   `handwheel_rate` \[rad/s\], `driver_delta` \[rad\] (road-wheel command,
 //!   steering ratio times hand-wheel angle) and `yaw_rate_ref` \[rad/s\]
-//!   (the neutral-steer yaw rate from the true forward speed `u` and
-//!   `driver_delta`).
+//!   (the neutral-steer yaw rate `U driver_delta / L`, with `U` the true
+//!   forward speed `u`, or the speed the yaw controller's reference is held
+//!   at: [`DriverFeed::with_reference_speed`]).
 //! * [`RoadFeed`] drives `road_velocity_<i>` \[m/s, up\] under each wheel:
 //!   the car's distance along the road advances at the forward speed `u`
 //!   sampled at the tick, front wheels at `s + a`, rear wheels at `s - b`,
@@ -143,6 +144,15 @@ impl DriverFeed {
     pub fn with_speed(mut self, speed: Longitudinal) -> Self {
         self.speed = Some(speed);
         self
+    }
+
+    /// The same driver with `yaw_rate_ref` at a held speed \[m/s, finite,
+    /// >= 0\], or at the true forward speed `u` for `None` (the default).
+    pub fn with_reference_speed(self, speed: Option<f64>) -> Result<Self, ParamError> {
+        Ok(Self {
+            reference: self.reference.with_speed(speed)?,
+            ..self
+        })
     }
 
     /// The hand-wheel profile.
@@ -425,20 +435,25 @@ pub fn simulation_with_driver<P: Plant>(
 }
 
 /// [`simulation`] from the parts built by
-/// [`crate::scenario::Scenario::build`].
+/// [`crate::scenario::Scenario::build`]; the driver's `yaw_rate_ref` uses
+/// the parts' `reference_speed`.
 pub fn from_parts<P: Plant>(
     plant: P,
     x0: Vec<f64>,
     parts: ScenarioParts,
 ) -> Result<Simulation<P>, SimError> {
-    simulation(
+    let driver = DriverFeed::new(parts.driver, &parts.geometry)?
+        .with_reference_speed(parts.reference_speed)?;
+    let feeds: Vec<Box<dyn Feed>> = vec![
+        Box::new(driver),
+        Box::new(RoadFeed::new(parts.road, &parts.geometry)?),
+    ];
+    Simulation::new(
         plant,
         x0,
         parts.config,
-        parts.geometry,
         parts.controllers,
         parts.sensors,
-        parts.road,
-        parts.driver,
+        feeds,
     )
 }

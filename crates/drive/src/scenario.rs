@@ -32,8 +32,9 @@
 //! suspension = "skyhook" # or "passive" (default)
 //! yaw = "steer"          # or "brake" or "none" (default)
 //! [control.skyhook]      # optional: damping, force_limit, period
-//! [control.steer]        # optional: kp, ki, current_limit, period
-//! [control.brake]        # optional: kp, ki, current_limit, slip_limit, slip_action, deadband, period
+//! [control.steer]        # optional: kp, ki, current_limit, period, reference_speed
+//! [control.brake]        # optional: kp, ki, current_limit, slip_limit, slip_action, deadband, period,
+//!                        # reference_speed ("measured" (default), "initial" or a speed in m/s)
 //!
 //! [sensors.yaw_rate]     # optional, per plant output: sample_period, noise_std, bias, lag, delay, quantum
 //!
@@ -454,6 +455,12 @@ pub struct ScenarioParts {
     pub driver: SteerProfile,
     /// `\[initial\] speed` \[m/s\], for the plant's initial state.
     pub initial_speed: f64,
+    /// The held speed \[m/s\] of the yaw controller's neutral-steer
+    /// reference (its `reference_speed` resolved against the initial
+    /// speed), or `None` for the measured speed (also without yaw control).
+    /// The driver feed's `yaw_rate_ref` signal, and so the trace column,
+    /// uses it: the column is what the yaw controller tracks.
+    pub reference_speed: Option<f64>,
 }
 
 impl std::fmt::Debug for ScenarioParts {
@@ -471,6 +478,7 @@ impl std::fmt::Debug for ScenarioParts {
             .field("sensors", &self.sensors)
             .field("driver", &self.driver)
             .field("initial_speed", &self.initial_speed)
+            .field("reference_speed", &self.reference_speed)
             .finish_non_exhaustive()
     }
 }
@@ -879,8 +887,16 @@ impl Scenario {
         };
         let reference =
             NeutralSteer::new(geometry.wheelbase()).map_err(|e| cx.param("vehicle", e))?;
-        let mut controllers: Vec<Box<dyn Controller>> = Vec::new();
         let c = &self.control;
+        let reference_speed = match c.yaw {
+            YawMode::None => None,
+            YawMode::Steer => c.steer.reference_speed.resolve(speed),
+            YawMode::Brake => c.brake.reference_speed.resolve(speed),
+        };
+        let reference = reference
+            .with_speed(reference_speed)
+            .map_err(|e| cx.param("control", e))?;
+        let mut controllers: Vec<Box<dyn Controller>> = Vec::new();
         match c.suspension {
             SuspensionMode::Passive => {
                 controllers.push(Box::new(Passive::new("passive suspension")))
@@ -912,6 +928,7 @@ impl Scenario {
             road,
             driver,
             initial_speed: speed,
+            reference_speed,
         })
     }
 }

@@ -52,7 +52,12 @@ fn short(mut sc: Scenario, duration: f64) -> Scenario {
 
 #[test]
 fn demo_scenarios_parse_as_specified() {
-    for name in ["uncontrolled", "steer_control", "brake_control"] {
+    for name in [
+        "uncontrolled",
+        "steer_control",
+        "brake_control",
+        "brake_control_measured",
+    ] {
         let sc = load(name);
         assert_eq!(sc.sim.duration, 10.0, "{name}");
         assert_eq!(sc.sim.step, 0.001);
@@ -101,7 +106,10 @@ fn demo_runs_reproduce_the_papers_trends() {
     );
     assert!(mean_after(&st, "steer_motor_current", 5.0) > 0.5);
 
-    let br = run_scenario(&load("brake_control"));
+    // The brake controller with its reference at the measured speed (the
+    // paper's reading, reference at the initial speed, loses the car: see
+    // tests/vehicle_demo.rs).
+    let br = run_scenario(&load("brake_control_measured"));
     let ratio = mean_after(&br, "yaw_rate", 5.0) / mean_after(&br, "yaw_rate_ref", 5.0);
     assert!(
         (ratio - 1.0).abs() < 0.05,
@@ -123,7 +131,7 @@ fn demo_runs_reproduce_the_papers_trends() {
 
 #[test]
 fn slip_limiter_cuts_the_current_in_closed_loop() {
-    let mut sc = short(load("brake_control"), 4.0);
+    let mut sc = short(load("brake_control_measured"), 4.0);
     sc.control.brake.slip_limit = 0.02;
     let tr = run_scenario(&sc);
     let t = tr.column("t").unwrap();

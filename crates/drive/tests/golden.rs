@@ -70,6 +70,14 @@ fn brake_control_matches_golden() {
 }
 
 #[test]
+fn brake_control_measured_matches_golden() {
+    check(
+        &root().join("scenarios/brake_control_measured.toml"),
+        &golden("brake_control_measured.csv"),
+    );
+}
+
+#[test]
 fn steer_control_dopri5_matches_golden() {
     check(
         &golden("steer_control_dopri5.toml"),

@@ -229,3 +229,206 @@ fn integrators_agree_on_the_vehicle() {
         }
     }
 }
+
+/// A shipped scenario with its trace every 1 ms (the controller's tick), so
+/// windowed means and slip-limiter releases are counted tick by tick.
+fn run_1ms(file: &str, edit: impl Fn(&mut Scenario)) -> Trace {
+    let mut s = Scenario::from_file(&path(file)).unwrap();
+    s.output.interval = 0.001;
+    edit(&mut s);
+    simulation_from_scenario(&s).unwrap().run(|_| {}).unwrap()
+}
+
+/// Rows with `a <= t < b`.
+fn window(t: &[f64], a: f64, b: f64) -> Vec<usize> {
+    (0..t.len()).filter(|&i| t[i] >= a && t[i] < b).collect()
+}
+
+/// Mean of `num` over the window divided by the mean of `den`.
+fn ratio(t: &[f64], num: &[f64], den: &[f64], a: f64, b: f64) -> f64 {
+    let w = window(t, a, b);
+    w.iter().map(|&i| num[i]).sum::<f64>() / w.iter().map(|&i| den[i]).sum::<f64>()
+}
+
+fn mean(t: &[f64], v: &[f64], a: f64, b: f64) -> f64 {
+    let w = window(t, a, b);
+    w.iter().map(|&i| v[i]).sum::<f64>() / w.len() as f64
+}
+
+/// Ticks where the brake controller is active (reference above its 0.01
+/// rad/s deadband) yet commands no current to either candidate wheel: the
+/// slip limiter released the brake.
+fn releases(tr: &Trace, a: f64, b: f64) -> usize {
+    let t = tr.column("t").unwrap();
+    let rr = tr.column("yaw_rate_ref").unwrap();
+    let rl = tr.column("brake_current_rl").unwrap();
+    let fr = tr.column("brake_current_fr").unwrap();
+    window(&t, a, b)
+        .into_iter()
+        .filter(|&i| rr[i] > 0.01 && rl[i] == 0.0 && fr[i] == 0.0)
+        .count()
+}
+
+struct Story {
+    yaw: [f64; 3],
+    current: [f64; 5],
+    releases: [usize; 5],
+}
+
+const YAW_WINDOWS: [(f64, f64); 3] = [(1.5, 3.0), (3.0, 5.0), (5.0, 10.0)];
+const CURRENT_WINDOWS: [(f64, f64); 5] =
+    [(0.5, 1.5), (1.5, 3.0), (3.0, 5.0), (5.0, 7.5), (7.5, 10.0)];
+
+fn story(tr: &Trace) -> Story {
+    let t = tr.column("t").unwrap();
+    let r = tr.column("yaw_rate").unwrap();
+    let rr = tr.column("yaw_rate_ref").unwrap();
+    let i = tr.column("brake_current_rl").unwrap();
+    let s = Story {
+        yaw: YAW_WINDOWS.map(|(a, b)| ratio(&t, &r, &rr, a, b)),
+        current: CURRENT_WINDOWS.map(|(a, b)| mean(&t, &i, a, b)),
+        releases: CURRENT_WINDOWS.map(|(a, b)| releases(tr, a, b)),
+    };
+    eprintln!(
+        "r/r_ref {:.3?}, mean RL current {:.2?} A, releases {:?}",
+        s.yaw, s.current, s.releases
+    );
+    s
+}
+
+/// The paper's Figs. 12-13 (brake control, reference at the initial speed
+/// U0 = 12.5 m/s): the error is removed quickly at the start of the turn;
+/// then, as braking slows the car, the controller cannot keep it at
+/// U0 delta / L and loses it; the left-rear current grows, with spikes from
+/// the 12 % slip limit. Numbers from the demo (docs/reproduction.md).
+#[test]
+fn brake_control_in_the_papers_reading_loses_the_car_as_it_slows() {
+    let tr = run_1ms("brake_control.toml", |_| {});
+    let s = story(&tr);
+    let t = tr.column("t").unwrap();
+    let rr = tr.column("yaw_rate_ref").unwrap();
+    let delta = tr.column("driver_delta").unwrap();
+    // The reference is U0 delta / L throughout, not u delta / L.
+    for k in (0..t.len()).step_by(97) {
+        assert!((rr[k] - 12.5 * delta[k] / 2.85).abs() < 1e-12, "t {}", t[k]);
+    }
+    // Yaw rate over the reference: held, then slipping, then lost.
+    for (got, want, tol) in [
+        (s.yaw[0], 1.000, 0.01),
+        (s.yaw[1], 0.980, 0.015),
+        (s.yaw[2], 0.403, 0.03),
+    ] {
+        assert!((got - want).abs() < tol, "yaw ratio {got} vs {want}");
+    }
+    // Left-rear current: rising in every window, steeply at the end.
+    for (got, want) in s.current.iter().zip([3.03, 4.02, 6.52, 8.35, 22.1]) {
+        assert!(
+            (got - want).abs() < 0.05 * want,
+            "RL current {got} vs {want}"
+        );
+    }
+    assert!(s.current.windows(2).all(|w| w[1] > w[0]), "{:?}", s.current);
+    // Slip-limit releases: none before 1.5 s, then growing.
+    assert_eq!(s.releases[0], 0);
+    assert!(s.releases[1] > 0 && s.releases[2] > 10 * s.releases[1]);
+    assert!(s.releases[3] > s.releases[2]);
+    // Braking slows the car to rest.
+    let u = tr.column("u").unwrap();
+    assert!(u[u.len() - 1] < 0.1, "u(10 s) {}", u[u.len() - 1]);
+}
+
+/// The same loss of control on a smooth road: it comes from the reference,
+/// not from the road.
+#[test]
+fn the_loss_of_control_does_not_need_the_rough_road() {
+    let tr = run_1ms("brake_control.toml", |s| {
+        s.road = Default::default();
+    });
+    let s = story(&tr);
+    assert!((s.yaw[0] - 1.0).abs() < 0.01, "{:?}", s.yaw);
+    assert!(s.yaw[2] < 0.6, "{:?}", s.yaw);
+    assert!(s.current[4] > 2.0 * s.current[1], "{:?}", s.current);
+    assert!(s.releases[3] + s.releases[4] > 100, "{:?}", s.releases);
+}
+
+/// Our improvement (reference at the measured speed): the same car holds the
+/// neutral-steer yaw rate to the end, the current falls as the car slows,
+/// and the slip limiter never acts.
+#[test]
+fn brake_control_with_the_measured_speed_keeps_the_car() {
+    let tr = run_1ms("brake_control_measured.toml", |_| {});
+    let s = story(&tr);
+    for y in s.yaw {
+        assert!((y - 1.0).abs() < 0.005, "{:?}", s.yaw);
+    }
+    assert!(s.current.windows(2).all(|w| w[1] < w[0]), "{:?}", s.current);
+    assert_eq!(s.releases.iter().sum::<usize>(), 0);
+    let u = tr.column("u").unwrap();
+    assert!(u[u.len() - 1] > 7.0, "u(10 s) {}", u[u.len() - 1]);
+}
+
+/// The steering controller still attains the neutral-steer yaw rate with the
+/// reference held at the initial speed: it hardly slows the car.
+#[test]
+fn steering_control_attains_neutral_steer_with_the_initial_speed_reference() {
+    use bondsim_drive::controller::ReferenceSpeed;
+    let tr = run_1ms("steer_control.toml", |s| {
+        s.control.steer.reference_speed = ReferenceSpeed::Initial;
+    });
+    let t = tr.column("t").unwrap();
+    let r = tr.column("yaw_rate").unwrap();
+    let rr = tr.column("yaw_rate_ref").unwrap();
+    let delta = tr.column("driver_delta").unwrap();
+    let k = t.len() - 1;
+    assert!((rr[k] - 12.5 * delta[k] / 2.85).abs() < 1e-12);
+    for (a, b) in YAW_WINDOWS {
+        let q = ratio(&t, &r, &rr, a, b);
+        eprintln!("steer control, U0 reference: r/r_ref {a}-{b} s = {q:.4}");
+        assert!((q - 1.0).abs() < 0.01, "{a}-{b} s: {q}");
+    }
+}
+
+/// `reference_speed` is read from the scenario for both controllers, and a
+/// bad value names the key.
+#[test]
+fn reference_speed_key_is_parsed_and_checked() {
+    use bondsim_drive::controller::ReferenceSpeed;
+    let base = std::fs::read_to_string(path("brake_control.toml")).unwrap();
+    let with = |v: &str| {
+        base.replace(
+            "reference_speed = \"initial\"",
+            &format!("reference_speed = {v}"),
+        )
+    };
+    let sc = Scenario::parse_str(&with("10.0"), "fixed.toml").unwrap();
+    assert_eq!(
+        sc.control.brake.reference_speed,
+        ReferenceSpeed::Fixed(10.0)
+    );
+    let sc = Scenario::parse_str(&with("\"measured\""), "m.toml").unwrap();
+    assert_eq!(sc.control.brake.reference_speed, ReferenceSpeed::Measured);
+    let sc = Scenario::parse_str(&base, "b.toml").unwrap();
+    assert_eq!(sc.control.brake.reference_speed, ReferenceSpeed::Initial);
+    assert_eq!(sc.control.steer.reference_speed, ReferenceSpeed::Measured);
+    let e = Scenario::parse_str(&with("\"entry\""), "bad.toml").unwrap_err();
+    let msg = e.to_string();
+    assert!(
+        msg.contains("bad.toml") && msg.contains("reference_speed") && msg.contains("initial"),
+        "{msg}"
+    );
+    let e = Scenario::parse_str(&with("-3.0"), "neg.toml").unwrap_err();
+    assert_eq!(e.key(), Some("control.brake.reference_speed"), "{e}");
+    let steer = std::fs::read_to_string(path("steer_control.toml")).unwrap();
+    let steer = steer.replace("[control.steer]", "[control.steer]\nreference_speed = nan");
+    let e = Scenario::parse_str(&steer, "nan.toml").unwrap_err();
+    assert_eq!(e.key(), Some("control.steer.reference_speed"), "{e}");
+    // A fixed speed holds the trace's reference (and the controller's) there.
+    let mut s = Scenario::parse_str(&with("10.0"), "fixed.toml").unwrap();
+    s.source = Some(path("brake_control.toml"));
+    s.sim.duration = 1.0;
+    let tr = simulation_from_scenario(&s).unwrap().run(|_| {}).unwrap();
+    let rr = tr.column("yaw_rate_ref").unwrap();
+    let delta = tr.column("driver_delta").unwrap();
+    let k = rr.len() - 1;
+    assert!((rr[k] - 10.0 * delta[k] / 2.85).abs() < 1e-12);
+}

@@ -1,12 +1,15 @@
 //! `bondsim demo`: the demonstration of Margolis & Shim (2001), section 4.
 //!
-//! Runs the three scenarios shipped in `scenarios/` (embedded in the
+//! Runs the four scenarios shipped in `scenarios/` (embedded in the
 //! binary, so it works from any working directory): the car without yaw
-//! control, with PI yaw control through the steering motor, and with PI yaw
-//! control through differential braking. Writes one CSV trace per case, the
-//! paper's Figs. 8-14 as PNG, and a summary table (stdout, `summary.md`,
-//! `summary.json`). The three runs go in parallel threads; each is
-//! deterministic and the output does not depend on their timing.
+//! control, with PI yaw control through the steering motor, with PI yaw
+//! control through differential braking in the paper's reading (reference
+//! at the initial speed, which loses the car as it slows: Figs. 12-13), and
+//! our improvement of the latter (reference at the measured speed). Writes
+//! one CSV trace per case, the paper's Figs. 8-14 and a figure of the
+//! improvement as PNG, and a summary table (stdout, `summary.md`,
+//! `summary.json`). The runs go in parallel threads; each is deterministic
+//! and the output does not depend on their timing.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -48,8 +51,8 @@ struct Case {
     text: &'static str,
 }
 
-/// The shipped scenarios, in the paper's order.
-const CASES: [Case; 3] = [
+/// The shipped scenarios, in the paper's order, then our improvement.
+const CASES: [Case; 4] = [
     Case {
         name: "uncontrolled",
         file: "uncontrolled.toml",
@@ -64,6 +67,11 @@ const CASES: [Case; 3] = [
         name: "brake_control",
         file: "brake_control.toml",
         text: include_str!("../../../../scenarios/brake_control.toml"),
+    },
+    Case {
+        name: "brake_control_measured",
+        file: "brake_control_measured.toml",
+        text: include_str!("../../../../scenarios/brake_control_measured.toml"),
     },
 ];
 
@@ -160,10 +168,12 @@ pub fn run(args: DemoArgs, out: &mut dyn Write) -> Result<(), CliError> {
     Ok(())
 }
 
-/// Figs. 8-14 of the paper from the traces of [`CASES`], in order.
+/// Figs. 8-14 of the paper from the traces of [`CASES`], in order, then
+/// Figs. 15-16 (ours): the brake controller with the reference at the
+/// measured speed.
 fn figures(traces: &[Trace]) -> Result<Vec<(&'static str, Chart)>, RunError> {
     let c = |k: usize, name: &str| column(CASES[k].name, &traces[k], name);
-    let (unc, steer, brake) = (0, 1, 2);
+    let (unc, steer, brake, measured) = (0, 1, 2, 3);
     let time = "time t [s]";
     let yaw = "yaw rate r [rad/s]";
     let current = "current [A]";
@@ -208,7 +218,7 @@ fn figures(traces: &[Trace]) -> Result<Vec<(&'static str, Chart)>, RunError> {
             Series::new("brake control", t(brake)?, c(brake, "yaw_rate")?).color(case_color(brake)),
         )
         .with(Series::reference(
-            reference,
+            "its reference U0 δ / L, U0 = initial speed",
             t(brake)?,
             c(brake, "yaw_rate_ref")?,
         ))
@@ -223,7 +233,54 @@ fn figures(traces: &[Trace]) -> Result<Vec<(&'static str, Chart)>, RunError> {
         "forward speed u [m/s]",
     )
     .with(Series::new("steering control", t(steer)?, c(steer, "u")?).color(case_color(steer)))
-    .with(Series::new("brake control", t(brake)?, c(brake, "u")?).color(case_color(brake)));
+    .with(Series::new("brake control", t(brake)?, c(brake, "u")?).color(case_color(brake)))
+    .with(
+        Series::new(
+            "brake control, reference at measured speed",
+            t(measured)?,
+            c(measured, "u")?,
+        )
+        .color(case_color(measured)),
+    );
+    let fig15 = Chart::new(
+        "Fig. 15 (ours): brake controller with the reference at the measured speed",
+        time,
+        yaw,
+    )
+    .with(
+        Series::new(
+            "brake control, reference u δ / L",
+            t(measured)?,
+            c(measured, "yaw_rate")?,
+        )
+        .color(case_color(measured)),
+    )
+    .with(Series::reference(
+        "its reference u δ / L, u measured",
+        t(measured)?,
+        c(measured, "yaw_rate_ref")?,
+    ))
+    .with(
+        Series::new(
+            "brake control, reference U0 δ / L",
+            t(brake)?,
+            c(brake, "yaw_rate")?,
+        )
+        .color(case_color(brake)),
+    );
+    let fig16 = Chart::new(
+        "Fig. 16 (ours): left-rear brake current, reference at the measured speed",
+        time,
+        current,
+    )
+    .with(
+        Series::new(
+            "brake control, reference u δ / L",
+            t(measured)?,
+            c(measured, "brake_current_rl")?,
+        )
+        .color(case_color(measured)),
+    );
 
     Ok(vec![
         ("fig08_yaw_uncontrolled", fig08),
@@ -233,5 +290,7 @@ fn figures(traces: &[Trace]) -> Result<Vec<(&'static str, Chart)>, RunError> {
         ("fig12_yaw_brake_control", fig12),
         ("fig13_brake_current_rl", fig13),
         ("fig14_forward_speed", fig14),
+        ("fig15_yaw_brake_measured_reference", fig15),
+        ("fig16_brake_current_rl_measured_reference", fig16),
     ])
 }

@@ -4,7 +4,7 @@ use serde::Deserialize;
 
 use bondsim_sim::controller::{CmdId, Commands, Controller, MeasId, Measurements, Pi};
 
-use super::{NeutralSteer, default_period};
+use super::{NeutralSteer, ReferenceSpeed, default_period};
 use crate::CORNERS;
 use bondsim_sim::error::{ParamError, SetupError, non_negative, positive};
 
@@ -44,6 +44,12 @@ pub struct BrakeYawParams {
     pub deadband: f64,
     /// Update period \[s\]. Default 1e-3.
     pub period: f64,
+    /// Speed of the neutral-steer reference `r_des = U delta / L`:
+    /// `"measured"` (default: the measured `u` at each tick), `"initial"`
+    /// (the scenario's initial speed, held: the paper's reading, under
+    /// which the controller loses the car as braking slows it, Figs.
+    /// 12-13) or a speed \[m/s, >= 0\], held. See [`ReferenceSpeed`].
+    pub reference_speed: ReferenceSpeed,
 }
 
 impl Default for BrakeYawParams {
@@ -56,6 +62,7 @@ impl Default for BrakeYawParams {
             slip_action: SlipAction::Release,
             deadband: 0.01,
             period: default_period(),
+            reference_speed: ReferenceSpeed::Measured,
         }
     }
 }
@@ -69,6 +76,7 @@ impl BrakeYawParams {
         positive("slip_limit", self.slip_limit)?;
         non_negative("deadband", self.deadband)?;
         positive("period", self.period)?;
+        self.reference_speed.validate()?;
         Ok(())
     }
 }
@@ -118,8 +126,18 @@ struct Slots {
 
 impl BrakeYaw {
     /// A braking yaw controller tracking `reference`.
+    ///
+    /// The reference's speed is used as given, except that a
+    /// `params.reference_speed` of [`ReferenceSpeed::Fixed`] holds the
+    /// reference at that speed. [`ReferenceSpeed::Initial`] needs the run's
+    /// initial speed, which the caller resolves into `reference`
+    /// ([`crate::scenario::Scenario::build`] does).
     pub fn new(params: BrakeYawParams, reference: NeutralSteer) -> Result<Self, ParamError> {
         params.validate()?;
+        let reference = match params.reference_speed {
+            ReferenceSpeed::Fixed(u) => reference.with_speed(Some(u))?,
+            _ => reference,
+        };
         let lim = params.current_limit;
         Ok(Self {
             params,
@@ -134,6 +152,11 @@ impl BrakeYaw {
     /// The PI state.
     pub fn pi(&self) -> &Pi {
         &self.pi
+    }
+
+    /// The reference it tracks.
+    pub fn reference(&self) -> &NeutralSteer {
+        &self.reference
     }
 }
 

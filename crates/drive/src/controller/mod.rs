@@ -4,7 +4,8 @@
 //! [`Skyhook`] suspension, [`SteerYaw`] (PI yaw-rate control through the
 //! additive-steering motor current), [`BrakeYaw`] (PI yaw-rate control
 //! through differential braking with a wheel-slip limiter). The yaw
-//! controllers track the neutral-steer yaw rate of [`NeutralSteer`]. See
+//! controllers track the neutral-steer yaw rate of [`NeutralSteer`], at the
+//! measured speed or at a held one ([`ReferenceSpeed`]). See
 //! `examples/custom_controller.rs` for a controller written outside the
 //! crate.
 
@@ -14,7 +15,7 @@ mod skyhook;
 mod steer_yaw;
 
 pub use brake_yaw::{BrakeYaw, BrakeYawParams, SlipAction};
-pub use reference::NeutralSteer;
+pub use reference::{NeutralSteer, ReferenceSpeed};
 pub use skyhook::{Skyhook, SkyhookParams};
 pub use steer_yaw::{SteerYaw, SteerYawParams};
 

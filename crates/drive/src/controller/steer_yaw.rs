@@ -4,7 +4,7 @@ use serde::Deserialize;
 
 use bondsim_sim::controller::{CmdId, Commands, Controller, MeasId, Measurements, Pi};
 
-use super::{NeutralSteer, default_period};
+use super::{NeutralSteer, ReferenceSpeed, default_period};
 use bondsim_sim::error::{ParamError, SetupError, non_negative, positive};
 
 /// Settings of [`SteerYaw`] (scenario table `\[control.steer\]`).
@@ -24,6 +24,13 @@ pub struct SteerYawParams {
     pub current_limit: f64,
     /// Update period \[s\]. Default 1e-3.
     pub period: f64,
+    /// Speed of the neutral-steer reference `r_des = U delta / L`:
+    /// `"measured"` (default: the measured `u` at each tick), `"initial"`
+    /// (the scenario's initial speed, held) or a speed \[m/s, >= 0\], held.
+    /// A held speed above the actual one asks for more yaw than a
+    /// neutral-steer car would have as the car slows; see
+    /// [`ReferenceSpeed`].
+    pub reference_speed: ReferenceSpeed,
 }
 
 impl Default for SteerYawParams {
@@ -33,6 +40,7 @@ impl Default for SteerYawParams {
             ki: 1000.0,
             current_limit: 20.0,
             period: default_period(),
+            reference_speed: ReferenceSpeed::Measured,
         }
     }
 }
@@ -44,6 +52,7 @@ impl SteerYawParams {
         non_negative("ki", self.ki)?;
         positive("current_limit", self.current_limit)?;
         positive("period", self.period)?;
+        self.reference_speed.validate()?;
         Ok(())
     }
 }
@@ -55,7 +64,9 @@ impl SteerYawParams {
 /// is odd in `e`, so a right turn is mirrored.
 ///
 /// Reads `yaw_rate` \[rad/s\], `u` \[m/s\], `driver_delta` \[rad\]; writes
-/// `steer_motor_current` \[A\].
+/// `steer_motor_current` \[A\]. The reference's speed is that of the
+/// [`NeutralSteer`] it is given (measured, or held; the scenario sets it
+/// from `reference_speed`).
 ///
 /// ```
 /// use bondsim_drive::controller::*;
@@ -80,8 +91,18 @@ pub struct SteerYaw {
 
 impl SteerYaw {
     /// A steering yaw controller tracking `reference`.
+    ///
+    /// The reference's speed is used as given, except that a
+    /// `params.reference_speed` of [`ReferenceSpeed::Fixed`] holds the
+    /// reference at that speed. [`ReferenceSpeed::Initial`] needs the run's
+    /// initial speed, which the caller resolves into `reference`
+    /// ([`crate::scenario::Scenario::build`] does).
     pub fn new(params: SteerYawParams, reference: NeutralSteer) -> Result<Self, ParamError> {
         params.validate()?;
+        let reference = match params.reference_speed {
+            ReferenceSpeed::Fixed(u) => reference.with_speed(Some(u))?,
+            _ => reference,
+        };
         let lim = params.current_limit;
         Ok(Self {
             params,
@@ -94,6 +115,11 @@ impl SteerYaw {
     /// The PI state.
     pub fn pi(&self) -> &Pi {
         &self.pi
+    }
+
+    /// The reference it tracks.
+    pub fn reference(&self) -> &NeutralSteer {
+        &self.reference
     }
 }
 
