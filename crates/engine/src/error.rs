@@ -27,6 +27,15 @@ pub enum BuildError {
         /// The name.
         name: String,
     },
+    /// A handle issued by another graph (each graph's handles are only
+    /// valid for it).
+    #[error(
+        "handle {handle} belongs to another graph; expected a handle returned by this graph's own methods"
+    )]
+    ForeignHandle {
+        /// The handle, e.g. `n3`.
+        handle: String,
+    },
     /// No element has this name or handle.
     #[error("unknown element `{name}`")]
     UnknownElement {
@@ -230,6 +239,26 @@ pub enum ModelError {
         needed: &'static str,
     },
     /// A build error surfaced while compiling.
+    /// An auxiliary state made with
+    /// [`BondGraph::aux_state_deferred`](crate::BondGraph::aux_state_deferred)
+    /// whose derivative was never bound.
+    #[error(
+        "auxiliary state `{name}` has no derivative; expected a call of set_aux_derivative for it"
+    )]
+    UnboundAux {
+        /// The state's name.
+        name: String,
+    },
+    /// A slice given to an evaluator has the wrong length.
+    #[error("{what} has {found} entries, expected {expected}")]
+    SliceLength {
+        /// `x (states)`, `u (inputs)`, `dx (derivatives)` or `y (outputs)`.
+        what: &'static str,
+        /// The model's count.
+        expected: usize,
+        /// The slice's length.
+        found: usize,
+    },
     #[error(transparent)]
     Build(#[from] BuildError),
 }

@@ -39,8 +39,10 @@ use crate::signal::{Signal, SignalKind};
 /// ev.derivatives(0.0, &[0.0, 0.0], &[10.0], &mut dx);
 /// assert_eq!(dx, [10.0, 0.0]); // p' = F, q' = v = 0
 /// ```
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug)]
 pub struct BondGraph {
+    /// This graph's identity, carried by the handles it issues.
+    id: u32,
     pub(crate) nodes: Vec<Element>,
     pub(crate) bonds: Vec<Bond>,
     pub(crate) signals: Vec<Signal>,
@@ -53,6 +55,9 @@ pub struct BondGraph {
     bond_names: HashMap<String, BondId>,
     /// The bonds at each node, in insertion order (kept with `bonds`).
     adjacency: Vec<Vec<BondId>>,
+    /// Auxiliary states made with `aux_state_deferred` whose derivative is
+    /// not bound yet (an error at compile time).
+    pub(crate) deferred_aux: Vec<SignalId>,
 }
 
 /// The names and handles of one instantiated fragment inside its parent.
@@ -128,10 +133,34 @@ fn check_finite(element: &str, what: &str, v: f64, positive: bool) -> Result<(),
     Ok(())
 }
 
+impl Default for BondGraph {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
 impl BondGraph {
-    /// An empty graph.
+    /// An empty graph, with an identity of its own: handles it issues are
+    /// refused by any other graph ([`BuildError::ForeignHandle`]).
     pub fn new() -> Self {
-        Self::default()
+        BondGraph {
+            id: crate::handles::next_graph_id(),
+            nodes: Vec::new(),
+            bonds: Vec::new(),
+            signals: Vec::new(),
+            ports: Vec::new(),
+            signal_ports: Vec::new(),
+            pins: Vec::new(),
+            node_names: HashMap::new(),
+            signal_names: HashMap::new(),
+            bond_names: HashMap::new(),
+            adjacency: Vec::new(),
+            deferred_aux: Vec::new(),
+        }
+    }
+
+    fn foreign(&self, handle: String) -> BuildError {
+        BuildError::ForeignHandle { handle }
     }
 
     // ----- elements -------------------------------------------------------
@@ -193,6 +222,9 @@ impl BondGraph {
             _ => {}
         }
         for s in kind.signals() {
+            if !s.belongs_to(self.id) {
+                return Err(self.foreign(format!("{s:?}")));
+            }
             if s.index() >= self.signals.len() {
                 return Err(BuildError::UnknownSignal {
                     name: format!("{s:?}"),
@@ -207,7 +239,7 @@ impl BondGraph {
         });
         self.adjacency.push(Vec::new());
         self.node_names.insert(name.to_string(), id);
-        Ok(id)
+        Ok(id.of_graph(self.id))
     }
 
     /// A 0-junction (common effort).
@@ -322,6 +354,7 @@ impl BondGraph {
         for s in modulation {
             self.check_signal(*s)?;
         }
+        self.check_port_node(node)?;
         let el = self
             .nodes
             .get_mut(node.index())
@@ -378,7 +411,7 @@ impl BondGraph {
             to: to.node,
             to_port: to.port,
         });
-        Ok(id)
+        Ok(id.of_graph(self.id))
     }
 
     /// Appends a bond, keeping the name index and the adjacency current.
@@ -391,6 +424,9 @@ impl BondGraph {
     }
 
     fn check_port(&self, p: PortRef) -> Result<(), BuildError> {
+        if !p.node.belongs_to(self.id) {
+            return Err(self.foreign(format!("{:?}", p.node)));
+        }
         let el = self
             .nodes
             .get(p.node.index())
@@ -479,6 +515,7 @@ impl BondGraph {
     /// node imposes the effort. A pin that conflicts with the rest of the
     /// graph is reported as a causal conflict.
     pub fn pin_causality(&mut self, bond: BondId, effort_from: End) -> Result<(), BuildError> {
+        self.check_bond(bond)?;
         if bond.index() >= self.bonds.len() {
             return Err(BuildError::UnknownBond {
                 name: format!("{bond:?}"),
@@ -513,10 +550,13 @@ impl BondGraph {
             is_output: false,
         });
         self.signal_names.insert(name.to_string(), id);
-        Ok(id)
+        Ok(id.of_graph(self.id))
     }
 
     fn check_signal(&self, s: SignalId) -> Result<(), BuildError> {
+        if !s.belongs_to(self.id) {
+            return Err(self.foreign(format!("{s:?}")));
+        }
         if s.index() >= self.signals.len() {
             return Err(BuildError::UnknownSignal {
                 name: format!("{s:?}"),
@@ -579,6 +619,9 @@ impl BondGraph {
     }
 
     fn check_bond(&self, bond: BondId) -> Result<(), BuildError> {
+        if !bond.belongs_to(self.id) {
+            return Err(self.foreign(format!("{bond:?}")));
+        }
         if bond.index() >= self.bonds.len() {
             return Err(BuildError::UnknownBond {
                 name: format!("{bond:?}"),
@@ -594,6 +637,7 @@ impl BondGraph {
         unit: &str,
         node: NodeId,
     ) -> Result<SignalId, BuildError> {
+        self.check_port_node(node)?;
         let el = self
             .nodes
             .get(node.index())
@@ -623,9 +667,14 @@ impl BondGraph {
     /// An auxiliary integrator whose derivative is bound later with
     /// [`set_aux_derivative`](Self::set_aux_derivative) (for integrators whose
     /// derivative depends on their own value, such as a heading angle).
+    ///
+    /// Compiling a graph with a deferred state left unbound is an error
+    /// ([`ModelError::UnboundAux`](crate::ModelError::UnboundAux)).
     pub fn aux_state_deferred(&mut self, name: &str, unit: &str) -> Result<SignalId, BuildError> {
         let id = SignalId::from_index(self.signals.len());
-        self.add_signal(name, unit, SignalKind::Aux { derivative: id })
+        let s = self.add_signal(name, unit, SignalKind::Aux { derivative: id })?;
+        self.deferred_aux.push(s);
+        Ok(s)
     }
 
     /// Sets the derivative of an auxiliary state made with
@@ -640,6 +689,7 @@ impl BondGraph {
         match &mut self.signals[aux.index()].kind {
             SignalKind::Aux { derivative: d } => {
                 *d = derivative;
+                self.deferred_aux.retain(|a| *a != aux);
                 Ok(())
             }
             _ => Err(BuildError::NotAux {
@@ -830,6 +880,9 @@ impl BondGraph {
     }
 
     fn check_port_node(&self, node: NodeId) -> Result<(), BuildError> {
+        if !node.belongs_to(self.id) {
+            return Err(self.foreign(format!("{node:?}")));
+        }
         if node.index() >= self.nodes.len() {
             return Err(BuildError::UnknownElement {
                 name: format!("{node:?}"),
@@ -865,10 +918,23 @@ impl BondGraph {
                 });
             }
         }
+        let pre = |n: &str| format!("{name}.{n}");
+        // All or nothing: every check before the first change.
+        for s in &fragment.signals {
+            let full = pre(&s.name);
+            if self.signal_names.contains_key(&full) {
+                return Err(BuildError::DuplicateSignal { name: full });
+            }
+        }
+        for el in &fragment.nodes {
+            let full = pre(&el.name);
+            if self.node_names.contains_key(&full) {
+                return Err(BuildError::DuplicateElement { name: full });
+            }
+        }
         let node_base = self.nodes.len();
         let bond_base = self.bonds.len();
         let sig_base = self.signals.len();
-        let pre = |n: &str| format!("{name}.{n}");
         // Signals first (elements refer to them); bound ports alias the parent.
         let mut sig_map: Vec<SignalId> = Vec::with_capacity(fragment.signals.len());
         for (i, _) in fragment.signals.iter().enumerate() {
@@ -960,6 +1026,10 @@ impl BondGraph {
             self.pins
                 .push((BondId::from_index(bond_base + b.index()), *end));
         }
+        for a in &fragment.deferred_aux {
+            self.deferred_aux.push(sig_map[a.index()]);
+        }
+        let me = self.id;
         let ports = fragment
             .ports
             .iter()
@@ -967,7 +1037,7 @@ impl BondGraph {
                 (
                     n.clone(),
                     PortRef {
-                        node: NodeId::from_index(node_base + p.node.index()),
+                        node: NodeId::from_index(node_base + p.node.index()).of_graph(me),
                         port: p.port,
                     },
                 )
@@ -976,7 +1046,11 @@ impl BondGraph {
         let signals = fragment
             .signal_ports
             .iter()
-            .map(|(n, s)| (n.clone(), sig_map[s.index()]))
+            .map(|(n, s)| (n.clone(), sig_map[s.index()].of_graph(me)))
+            .collect();
+        let nodes = nodes
+            .into_iter()
+            .map(|(n, id): (String, NodeId)| (n, id.of_graph(me)))
             .collect();
         Ok(Instance {
             name: name.to_string(),
@@ -990,15 +1064,15 @@ impl BondGraph {
 
     /// The element with this path name.
     pub fn node_by_name(&self, name: &str) -> Option<NodeId> {
-        self.node_names.get(name).copied()
+        self.node_names.get(name).map(|h| h.of_graph(self.id))
     }
     /// The first bond with this path name.
     pub fn bond_by_name(&self, name: &str) -> Option<BondId> {
-        self.bond_names.get(name).copied()
+        self.bond_names.get(name).map(|h| h.of_graph(self.id))
     }
     /// The signal with this path name.
     pub fn signal_by_name(&self, name: &str) -> Option<SignalId> {
-        self.signal_names.get(name).copied()
+        self.signal_names.get(name).map(|h| h.of_graph(self.id))
     }
     /// The element behind a handle.
     pub fn element(&self, id: NodeId) -> &Element {
@@ -1017,21 +1091,21 @@ impl BondGraph {
         self.nodes
             .iter()
             .enumerate()
-            .map(|(i, e)| (NodeId::from_index(i), e))
+            .map(|(i, e)| (NodeId::from_index(i).of_graph(self.id), e))
     }
     /// All bonds, in insertion order.
     pub fn bonds(&self) -> impl Iterator<Item = (BondId, &Bond)> {
         self.bonds
             .iter()
             .enumerate()
-            .map(|(i, b)| (BondId::from_index(i), b))
+            .map(|(i, b)| (BondId::from_index(i).of_graph(self.id), b))
     }
     /// All signals, in insertion order.
     pub fn signals(&self) -> impl Iterator<Item = (SignalId, &Signal)> {
         self.signals
             .iter()
             .enumerate()
-            .map(|(i, s)| (SignalId::from_index(i), s))
+            .map(|(i, s)| (SignalId::from_index(i).of_graph(self.id), s))
     }
     /// Number of elements (junctions included).
     pub fn element_count(&self) -> usize {

@@ -38,6 +38,31 @@ pub enum StorageLaw {
 }
 
 impl StorageLaw {
+    /// The linear law of an I element with inertance `m` (mass in kg,
+    /// inductance in H, moment of inertia in kg m^2): flow = p / m. Same as
+    /// `Linear(1.0 / m)`; `m` must be finite and > 0 (checked when the
+    /// element is added).
+    ///
+    /// ```
+    /// use bondsim_engine::StorageLaw;
+    /// assert_eq!(StorageLaw::inertance(2.0).output(4.0), 2.0); // v = p / m
+    /// assert_eq!(StorageLaw::compliance(0.5).output(1.0), 2.0); // F = q / C
+    /// assert_eq!(StorageLaw::stiffness(400.0).output(0.01), 4.0); // F = k q
+    /// ```
+    pub fn inertance(m: f64) -> StorageLaw {
+        StorageLaw::Linear(1.0 / m)
+    }
+    /// The linear law of a C element with compliance `c` (m/N, F, ...):
+    /// effort = q / c. `c` must be finite and > 0.
+    pub fn compliance(c: f64) -> StorageLaw {
+        StorageLaw::Linear(1.0 / c)
+    }
+    /// The linear law of a C element with stiffness `k` = 1/C (N/m, 1/F,
+    /// ...): effort = k q. Same as `Linear(k)`.
+    pub fn stiffness(k: f64) -> StorageLaw {
+        StorageLaw::Linear(k)
+    }
+
     /// Evaluates the co-energy variable.
     pub fn output(&self, state: f64) -> f64 {
         match self {
@@ -112,6 +137,22 @@ pub enum ResistorLaw {
 }
 
 impl ResistorLaw {
+    /// effort = r flow, with resistance `r` (N s/m, ohm, ...) finite and > 0.
+    /// Same as `Linear(r)`.
+    pub fn resistance(r: f64) -> ResistorLaw {
+        ResistorLaw::Linear(r)
+    }
+    /// flow = g effort, with conductance `g` (m/(N s), S, ...) finite and
+    /// > 0: `Linear(1.0 / g)`.
+    ///
+    /// ```
+    /// use bondsim_engine::ResistorLaw;
+    /// assert!(matches!(ResistorLaw::conductance(0.5), ResistorLaw::Linear(r) if r == 2.0));
+    /// ```
+    pub fn conductance(g: f64) -> ResistorLaw {
+        ResistorLaw::Linear(1.0 / g)
+    }
+
     /// Which causal forms the law supports.
     pub fn form(&self) -> ResistorForm {
         match self {

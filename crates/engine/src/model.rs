@@ -78,6 +78,11 @@ impl std::fmt::Debug for Model {
 }
 
 fn validate(g: &BondGraph) -> Result<(), ModelError> {
+    if let Some(aux) = g.deferred_aux.first() {
+        return Err(ModelError::UnboundAux {
+            name: g.signal_info(*aux).name.clone(),
+        });
+    }
     for (id, el) in g.elements() {
         let bonds: Vec<_> = g.bonds_at(id).collect();
         match el.kind.port_count() {
@@ -323,10 +328,94 @@ impl Evaluator {
         &self.model
     }
 
+    /// Checks the lengths of the slices of one evaluation: `x` and the
+    /// result must have `result_len` and the model's state count entries,
+    /// `u` one per input.
+    fn check(
+        &self,
+        x: &[f64],
+        u: &[f64],
+        out: (&'static str, usize, usize),
+    ) -> Result<(), ModelError> {
+        let inner = &self.model.inner;
+        let n = inner.eq.states.len();
+        let m = inner.inputs.len();
+        for (what, expected, found) in [("x (states)", n, x.len()), ("u (inputs)", m, u.len()), out]
+        {
+            if expected != found {
+                return Err(ModelError::SliceLength {
+                    what,
+                    expected,
+                    found,
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// x' = f(t, x, u), with the slice lengths checked: `x` and `dx` must
+    /// have [`Model::state_count`] entries, `u` one per input
+    /// ([`Model::inputs`]); otherwise [`ModelError::SliceLength`] and `dx`
+    /// is left alone. The check covers the interpreter and generated code
+    /// alike.
+    ///
+    /// ```
+    /// # use bondsim_engine::{BondGraph, StorageLaw, ModelError};
+    /// let mut g = BondGraph::new();
+    /// let f = g.se("F", 1.0).unwrap();
+    /// let m = g.inertia("m", StorageLaw::inertance(2.0), "kg m/s").unwrap();
+    /// g.bond(f, m).unwrap();
+    /// let mut ev = g.compile().unwrap().evaluator();
+    /// let mut dx = [0.0; 2];
+    /// let err = ev.try_derivatives(0.0, &[0.0], &[], &mut dx).unwrap_err();
+    /// assert!(matches!(err, ModelError::SliceLength { expected: 1, found: 2, .. }));
+    /// ev.try_derivatives(0.0, &[0.0], &[], &mut dx[..1]).unwrap();
+    /// assert_eq!(dx[0], 1.0);
+    /// ```
+    pub fn try_derivatives(
+        &mut self,
+        t: f64,
+        x: &[f64],
+        u: &[f64],
+        dx: &mut [f64],
+    ) -> Result<(), ModelError> {
+        let n = self.model.inner.eq.states.len();
+        self.check(x, u, ("dx (derivatives)", n, dx.len()))?;
+        self.derivatives_unchecked(t, x, u, dx);
+        Ok(())
+    }
+
+    /// y(t, x, u) with the slice lengths checked (`y` one entry per
+    /// output), as [`try_derivatives`](Self::try_derivatives).
+    pub fn try_outputs(
+        &mut self,
+        t: f64,
+        x: &[f64],
+        u: &[f64],
+        y: &mut [f64],
+    ) -> Result<(), ModelError> {
+        let m = self.model.inner.outputs.len();
+        self.check(x, u, ("y (outputs)", m, y.len()))?;
+        self.outputs_unchecked(t, x, u, y);
+        Ok(())
+    }
+
     /// x' = f(t, x, u). `x` has [`Model::state_count`] entries, `u`
     /// [`Model::inputs`]`.len()`, `dx` the same as `x`.
+    ///
+    /// # Panics
+    ///
+    /// If a slice has the wrong length (the message names which); use
+    /// [`try_derivatives`](Self::try_derivatives) for an error instead.
     #[inline]
     pub fn derivatives(&mut self, t: f64, x: &[f64], u: &[f64], dx: &mut [f64]) {
+        if let Err(e) = self.try_derivatives(t, x, u, dx) {
+            panic!("Evaluator::derivatives: {e}");
+        }
+    }
+
+    #[inline]
+    fn derivatives_unchecked(&mut self, t: f64, x: &[f64], u: &[f64], dx: &mut [f64]) {
         if let Some(f) = self.model.native.and_then(|n| n.derivatives) {
             f(&self.model.inner.rhs.laws(), t, x, u, dx);
             return;
@@ -336,7 +425,15 @@ impl Evaluator {
 
     /// x' = f(t, x, u) by the tape interpreter, even when a generated
     /// function is attached (for checking one against the other).
+    ///
+    /// # Panics
+    ///
+    /// If a slice has the wrong length.
     pub fn derivatives_interpreted(&mut self, t: f64, x: &[f64], u: &[f64], dx: &mut [f64]) {
+        let n = self.model.inner.eq.states.len();
+        if let Err(e) = self.check(x, u, ("dx (derivatives)", n, dx.len())) {
+            panic!("Evaluator::derivatives_interpreted: {e}");
+        }
         let p = &self.model.inner.rhs;
         p.run(t, x, u, &mut self.regs, &mut self.scratch);
         for (d, (r, k)) in dx.iter_mut().zip(&p.roots) {
@@ -345,8 +442,19 @@ impl Evaluator {
     }
 
     /// y(t, x, u), in [`Model::outputs`] order.
+    ///
+    /// # Panics
+    ///
+    /// If a slice has the wrong length; see [`try_outputs`](Self::try_outputs).
     #[inline]
     pub fn outputs(&mut self, t: f64, x: &[f64], u: &[f64], y: &mut [f64]) {
+        if let Err(e) = self.try_outputs(t, x, u, y) {
+            panic!("Evaluator::outputs: {e}");
+        }
+    }
+
+    #[inline]
+    fn outputs_unchecked(&mut self, t: f64, x: &[f64], u: &[f64], y: &mut [f64]) {
         if let Some(f) = self.model.native.and_then(|n| n.outputs) {
             f(&self.model.inner.out.laws(), t, x, u, y);
             return;
@@ -357,6 +465,10 @@ impl Evaluator {
     /// y(t, x, u) by the tape interpreter, even when a generated function
     /// is attached.
     pub fn outputs_interpreted(&mut self, t: f64, x: &[f64], u: &[f64], y: &mut [f64]) {
+        let m = self.model.inner.outputs.len();
+        if let Err(e) = self.check(x, u, ("y (outputs)", m, y.len())) {
+            panic!("Evaluator::outputs_interpreted: {e}");
+        }
         let p = &self.model.inner.out;
         p.run(t, x, u, &mut self.regs, &mut self.scratch);
         for (d, (r, k)) in y.iter_mut().zip(&p.roots) {

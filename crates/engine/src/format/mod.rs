@@ -248,7 +248,7 @@ impl ModelFile {
             | ModelError::MissingPort { element, .. }
             | ModelError::EmptyJunction { element }
             | ModelError::UnsupportedResistorForm { element, .. } => el(element),
-            ModelError::UnboundSignalPort { name } => sig(name),
+            ModelError::UnboundSignalPort { name } | ModelError::UnboundAux { name } => sig(name),
             ModelError::CausalConflict { at, elements, .. } => {
                 el(at).or_else(|| elements.iter().find_map(|n| el(n)))
             }
