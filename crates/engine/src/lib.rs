@@ -46,7 +46,9 @@ mod error;
 pub mod format;
 mod graph;
 mod handles;
+mod jacobian;
 mod law;
+mod linear_model;
 mod model;
 mod native;
 mod print;
@@ -66,6 +68,7 @@ pub use law::{
     ClosureFn, ClosureResistor, RFieldFn, ResistorFn, ResistorForm, ResistorLaw, SignalFn, SinCos,
     StorageFn, StorageLaw, VectorFn,
 };
+pub use linear_model::{LinearModel, LinearizeError, Mode, unwrap_degrees};
 pub use model::{Evaluator, Model, PowerBalance, SignalInfo};
 pub use native::{Constants, Laws, NativeFn};
 pub use signal::{Signal, SignalKind};

@@ -18,6 +18,7 @@ pub mod assembly;
 pub mod corner;
 pub mod error;
 pub mod fragments;
+pub mod linear;
 pub mod native;
 pub mod params;
 pub mod reference;
