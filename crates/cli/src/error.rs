@@ -41,6 +41,10 @@ pub enum CliError {
     /// A `test` command failed; the message names the procedure, file or folder.
     #[error(transparent)]
     Test(Box<crate::commands::test::TestError>),
+    /// `model linearize` failed: a bad argument, a model not
+    /// differentiable at the operating point, or an output file.
+    #[error(transparent)]
+    Linearize(#[from] crate::commands::linearize::LinearizeCommandError),
     /// Encoding JSON failed.
     #[error("cannot encode the JSON output: {0}")]
     Json(#[from] serde_json::Error),

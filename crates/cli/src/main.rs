@@ -8,6 +8,7 @@
 //! bondsim model equations [FILE.toml] [--latex]
 //! bondsim model graph [FILE.toml]           Graphviz DOT on stdout
 //! bondsim model rust [FILE.toml]            the compiled tapes as Rust source
+//! bondsim model linearize [FILE.toml] [--speed U] [--at NAME=VALUE] [--json] [--out DIR --bode IN:OUT]
 //!   (without FILE: the built-in vehicle; --vehicle PARAMS.toml to change it)
 //! bondsim run SCENARIO.toml [--out DIR] [--force]   trace.csv, plots, summary
 //! bondsim simulate MODEL.toml [--run RUN.toml] [--out DIR] [--force]
@@ -22,6 +23,7 @@
 //! Errors are printed to stderr as `error: FILE:LINE:COLUMN: ITEM: WHAT`
 //! and the exit status is 1 (2 for a command-line usage error).
 
+mod bode;
 mod commands;
 mod error;
 mod output_dir;

@@ -248,6 +248,35 @@ pub fn draw_stacked(path: &Path, charts: &[Chart]) -> Result<(), PlotError> {
     std::fs::write(path, bytes).map_err(|e| fail(format!("cannot write: {e}")))
 }
 
+/// Draws a figure laid out by `paint` into the PNG file `path` (`size`
+/// pixels), with the same text rendering as the charts: for figures that
+/// are not line charts over linear axes (the Bode diagrams of `model
+/// linearize`, with a logarithmic frequency axis).
+pub(crate) fn draw_custom_png<F>(path: &Path, size: (u32, u32), paint: F) -> Result<(), PlotError>
+where
+    F: FnOnce(&DrawingArea<GlyphBackend<'_, BitMapBackend<'_>>, Shift>) -> Result<(), String>,
+{
+    let fail = |message: String| PlotError {
+        path: path.display().to_string(),
+        message,
+    };
+    register_font().map_err(fail)?;
+    let font = glyph_font().map_err(fail)?;
+    let mut pixels = vec![0u8; size.0 as usize * size.1 as usize * 3];
+    {
+        let backend = GlyphBackend {
+            inner: BitMapBackend::with_buffer(&mut pixels, size),
+            font,
+        };
+        let root = backend.into_drawing_area();
+        root.fill(&WHITE).map_err(|e| fail(e.to_string()))?;
+        paint(&root).map_err(fail)?;
+        root.present().map_err(|e| fail(e.to_string()))?;
+    }
+    let bytes = encode_png(&pixels, size).map_err(fail)?;
+    std::fs::write(path, bytes).map_err(|e| fail(format!("cannot write: {e}")))
+}
+
 /// Encodes an RGB buffer as PNG.
 fn encode_png(rgb: &[u8], (w, h): (u32, u32)) -> Result<Vec<u8>, String> {
     use image::ImageEncoder;

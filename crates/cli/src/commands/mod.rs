@@ -3,6 +3,7 @@
 //! `sweep` many runs, `demo` the paper's demonstration.
 
 pub mod demo;
+pub mod linearize;
 pub mod model;
 pub mod run;
 pub mod simulate;

@@ -61,6 +61,10 @@ pub enum ModelCommand {
         #[arg(long)]
         inline: bool,
     },
+    /// Linearise about an operating point: A, B, C, D with named rows and
+    /// columns, eigenvalues, modes (frequency, damping ratio, dominant
+    /// states) and Bode diagrams; see docs/model-format.md, "Linearisation".
+    Linearize(super::linearize::LinearizeArgs),
 }
 
 /// Runs a `model` subcommand, writing to `out`.
@@ -71,10 +75,13 @@ pub fn run(cmd: ModelCommand, out: &mut dyn Write) -> Result<(), CliError> {
             vehicle,
             json,
         } => {
-            let (label, model) = load(file, vehicle)?;
+            let (label, model, _) = load(file, vehicle)?;
             let info = Info::new(&label, &model);
             if json {
-                serde_json::to_writer_pretty(&mut *out, &info)?;
+                // Encoded first, so a closed stdout is an I/O error (a
+                // closed pipe ends the command quietly), not a JSON error.
+                let text = serde_json::to_string_pretty(&info)?;
+                out.write_all(text.as_bytes())?;
                 writeln!(out)?;
             } else {
                 info.write_text(out)?;
@@ -85,7 +92,7 @@ pub fn run(cmd: ModelCommand, out: &mut dyn Write) -> Result<(), CliError> {
             vehicle,
             latex,
         } => {
-            let (_, model) = load(file, vehicle)?;
+            let (_, model, _) = load(file, vehicle)?;
             let text = if latex {
                 model.equations_latex()
             } else {
@@ -94,7 +101,7 @@ pub fn run(cmd: ModelCommand, out: &mut dyn Write) -> Result<(), CliError> {
             out.write_all(text.as_bytes())?;
         }
         ModelCommand::Graph { file, vehicle } => {
-            let (_, model) = load(file, vehicle)?;
+            let (_, model, _) = load(file, vehicle)?;
             out.write_all(model.to_dot().as_bytes())?;
         }
         ModelCommand::Rust {
@@ -102,13 +109,22 @@ pub fn run(cmd: ModelCommand, out: &mut dyn Write) -> Result<(), CliError> {
             vehicle,
             inline,
         } => {
-            let (_, model) = load(file, vehicle)?;
+            let (_, model, _) = load(file, vehicle)?;
             let constants = if inline {
                 bondsim_engine::Constants::Inline
             } else {
                 bondsim_engine::Constants::Table
             };
             out.write_all(model.rust_source(constants).as_bytes())?;
+        }
+        ModelCommand::Linearize(args) => {
+            let (label, model, car) = load(args.file.clone(), args.vehicle.clone())?;
+            let subject = super::linearize::Subject {
+                model: &model,
+                origin: label.file.clone(),
+                vehicle: car.as_ref(),
+            };
+            super::linearize::run(subject, &args, out)?;
         }
     }
     Ok(())
@@ -122,8 +138,11 @@ struct Label {
 }
 
 /// The model file's model, or the built-in vehicle (with Table 1 or the
-/// parameters of `vehicle`).
-fn load(file: Option<PathBuf>, vehicle: Option<PathBuf>) -> Result<(Label, Model), CliError> {
+/// parameters of `vehicle`), which is then returned too.
+fn load(
+    file: Option<PathBuf>,
+    vehicle: Option<PathBuf>,
+) -> Result<(Label, Model, Option<Vehicle>), CliError> {
     if let Some(path) = file {
         let f: ModelFile = ModelFile::load(&path)?;
         let model = f.compile()?;
@@ -132,7 +151,7 @@ fn load(file: Option<PathBuf>, vehicle: Option<PathBuf>) -> Result<(Label, Model
             name: f.name.clone(),
             description: f.description.clone(),
         };
-        return Ok((label, model));
+        return Ok((label, model, None));
     }
     let (params, origin) = match vehicle {
         Some(p) => (VehicleParams::from_file(&p)?, p.display().to_string()),
@@ -146,7 +165,8 @@ fn load(file: Option<PathBuf>, vehicle: Option<PathBuf>) -> Result<(Label, Model
             "body, four suspension corners, four wheels with electric brakes, additive steering; assembled from bond-graph fragments".to_string(),
         ),
     };
-    Ok((label, car.model().clone()))
+    let model = car.model().clone();
+    Ok((label, model, Some(car)))
 }
 
 /// What `model info` reports (also its JSON shape).
@@ -268,22 +288,49 @@ impl Info {
             self.energy_states,
             self.auxiliary_states
         )?;
-        let width =
-            |names: &mut dyn Iterator<Item = &String>| names.map(|n| n.len()).max().unwrap_or(0);
+        // Columns as wide as their widest entry, in characters, capped so
+        // one very long name neither pads every line nor exceeds what the
+        // formatter's width argument allows (it panics from 65 536).
+        let width = |names: &mut dyn Iterator<Item = &String>| {
+            names
+                .map(|n| n.chars().count())
+                .max()
+                .unwrap_or(0)
+                .min(MAX_COLUMN)
+        };
         let w = width(&mut self.states.iter().map(|s| &s.name));
         let wu = width(&mut self.states.iter().map(|s| &s.unit)).max(1);
         for s in &self.states {
-            writeln!(out, "  {:w$}  {:wu$}  {}", s.name, unit(&s.unit), s.kind)?;
+            writeln!(
+                out,
+                "  {}  {}  {}",
+                pad(&s.name, w),
+                pad(unit(&s.unit), wu),
+                s.kind
+            )?;
         }
         for (title, rows) in [("inputs", &self.inputs), ("outputs", &self.outputs)] {
             writeln!(out, "{title}: {}", rows.len())?;
             let w = width(&mut rows.iter().map(|s| &s.name));
             for s in rows {
-                writeln!(out, "  {:w$}  {}", s.name, unit(&s.unit))?;
+                writeln!(out, "  {}  {}", pad(&s.name, w), unit(&s.unit))?;
             }
         }
         Ok(())
     }
+}
+
+/// Widest column of `model info`'s tables, characters; longer entries are
+/// printed whole and push the rest of their line right.
+const MAX_COLUMN: usize = 60;
+
+/// `s` followed by spaces up to `width` characters.
+fn pad(s: &str, width: usize) -> String {
+    let n = s.chars().count();
+    let mut out = String::with_capacity(s.len() + width.saturating_sub(n));
+    out.push_str(s);
+    out.extend(std::iter::repeat_n(' ', width.saturating_sub(n)));
+    out
 }
 
 fn unit(u: &str) -> &str {
