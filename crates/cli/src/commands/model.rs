@@ -39,13 +39,20 @@ pub enum ModelCommand {
         #[arg(long)]
         latex: bool,
     },
-    /// Print the bond graph in Graphviz DOT, with causal strokes.
+    /// Print the bond graph in Graphviz DOT, with causal strokes; fragment
+    /// instances as clusters, or as boxes with their ports with `--depth`.
     Graph {
         /// The model file; the built-in vehicle when omitted.
         file: Option<PathBuf>,
         /// Vehicle parameter file for the built-in vehicle (default: Table 1).
         #[arg(long, conflicts_with = "file")]
         vehicle: Option<PathBuf>,
+        /// Fold every fragment instance this many levels down into one box
+        /// showing its ports (1: the top-level instances, e.g. the
+        /// vehicle's body, corners, wheels and steering). Default: every
+        /// element, with instances drawn as clusters.
+        #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..))]
+        depth: Option<u32>,
     },
     /// Print the compiled derivative and output tapes as Rust source, to be
     /// compiled into an application and attached with `Model::with_native`.
@@ -100,9 +107,14 @@ pub fn run(cmd: ModelCommand, out: &mut dyn Write) -> Result<(), CliError> {
             };
             out.write_all(text.as_bytes())?;
         }
-        ModelCommand::Graph { file, vehicle } => {
+        ModelCommand::Graph {
+            file,
+            vehicle,
+            depth,
+        } => {
             let (_, model, _) = load(file, vehicle)?;
-            out.write_all(model.to_dot().as_bytes())?;
+            let dot = model.to_dot_depth(depth.map(|d| d as usize));
+            out.write_all(dot.as_bytes())?;
         }
         ModelCommand::Rust {
             file,
