@@ -152,7 +152,7 @@ pub struct Mode {
     /// How well the mode's vectors are determined: for a simple eigenvalue
     /// ||A v - lambda v|| / (||A|| ||v||) of the right eigenvector (about
     /// 1e-15 when well determined); for a repeated one the largest of the
-    /// chosen singular values of ((A - lambda I) / ||A||)^m (see
+    /// singular values of (A - lambda I) / ||A|| taken as zero (see
     /// [`LinearModel::modes`]).
     pub residual: f64,
 }
@@ -337,28 +337,39 @@ fn inverse_iteration(m: &DMatrix<f64>, lambda: Complex<f64>) -> DVector<Complex<
     v
 }
 
-/// Participation shares of the states in the generalised eigenspace of a
-/// repeated eigenvalue `lambda` of multiplicity `m`, and the largest
-/// singular value taken as zero. The right and left invariant subspaces V,
-/// W (n x m) are the singular vectors of the m smallest singular values of
-/// ((A - lambda I)/||A||)^m and of its transpose; the shares are the
-/// diagonal of the spectral projector V (W^T V)^-1 W^T in magnitude, which
-/// for m = 1 are the classical participation factors.
+/// Participation shares of the states in the eigenspace of a repeated
+/// eigenvalue `lambda` of multiplicity `m`, and the largest singular value
+/// taken as zero.
+///
+/// The right and left eigenvectors V, W (n x g) are the singular vectors of
+/// the singular values of (A - lambda I)/||A|| below 1e-9 (at least one, at
+/// most m): g is the geometric multiplicity, smaller than m when lambda is
+/// defective (a chain of integrators, x' = p / m and p' = 0, has one
+/// eigenvector for two eigenvalues). When W^T V is invertible the shares
+/// are the diagonal of the eigenprojector V (W^T V)^-1 W^T in magnitude
+/// (for g = m = 1 the classical participation factors); when it is not (a
+/// defective eigenvalue, whose left and right eigenvectors are orthogonal)
+/// they are the row norms ||V_k||^2 + ||W_k||^2: the states the
+/// eigenvectors are made of. (Powers (A - lambda I)^m would give the whole
+/// generalised eigenspace, but their singular values lose all accuracy for a
+/// matrix as non-normal as a vehicle's, whose entries span ten decades.)
 fn invariant_subspace_shares(a: &DMatrix<f64>, lambda: Complex<f64>, m: usize) -> (Vec<f64>, f64) {
     let n = a.nrows();
     let scale = a.norm().max(1e-300);
     let nullspace = |mat: &DMatrix<f64>| -> (DMatrix<Complex<f64>>, f64) {
         let b: DMatrix<Complex<f64>> = mat.map(|x| Complex::new(x / scale, 0.0))
             - DMatrix::from_diagonal_element(n, n, lambda / Complex::new(scale, 0.0));
-        let mut p = b.clone();
-        for _ in 1..m {
-            p = &p * &b;
-        }
-        let svd = p.svd(false, true);
+        let svd = b.svd(false, true);
         let vt = svd.v_t.expect("requested");
         let mut order: Vec<usize> = (0..svd.singular_values.len()).collect();
         order.sort_by(|i, j| svd.singular_values[*i].total_cmp(&svd.singular_values[*j]));
-        let chosen = &order[..m.min(order.len())];
+        let g = order
+            .iter()
+            .take(m)
+            .filter(|i| svd.singular_values[**i] <= 1e-9)
+            .count()
+            .max(1);
+        let chosen = &order[..g.min(order.len())];
         let worst = chosen
             .iter()
             .map(|i| svd.singular_values[*i])
@@ -369,14 +380,21 @@ fn invariant_subspace_shares(a: &DMatrix<f64>, lambda: Complex<f64>, m: usize) -
     let (v, rv) = nullspace(a);
     let (w, rw) = nullspace(&a.transpose());
     let wtv = w.transpose() * &v;
-    let shares = match wtv.try_inverse() {
+    let invertible = v.ncols() == w.ncols() && {
+        let sv = wtv.clone().svd(false, false).singular_values;
+        let (lo, hi) = sv
+            .iter()
+            .fold((f64::INFINITY, 0.0f64), |(l, h), s| (l.min(*s), h.max(*s)));
+        lo > 1e-8 * hi
+    };
+    let shares = match wtv.try_inverse().filter(|_| invertible) {
         Some(inv) => {
             let p = &v * inv * w.transpose();
             (0..n).map(|k| p[(k, k)].norm()).collect()
         }
-        // Left and right subspaces numerically orthogonal: fall back to the
-        // product of the row norms.
-        None => (0..n).map(|k| v.row(k).norm() * w.row(k).norm()).collect(),
+        None => (0..n)
+            .map(|k| v.row(k).norm_squared() + w.row(k).norm_squared())
+            .collect(),
     };
     (shares, rv.max(rw))
 }

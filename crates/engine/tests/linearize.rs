@@ -150,11 +150,18 @@ fn quarter_car_matrices_are_the_hand_derived_ones_at_static_equilibrium() {
         "{names:?}"
     );
     assert!((hop.frequency_hz - ((ks + kt) / mw).sqrt() / (2.0 * PI)).abs() < 0.5);
-    // Two integrators: body height and road height.
-    assert_eq!(
-        modes.iter().filter(|m| m.damping_ratio.is_none()).count(),
-        2
-    );
+    // Two integrators, body height and road height: one mode at zero with
+    // multiplicity 2, whose eigenvectors are the two height states.
+    let zero: Vec<_> = modes.iter().filter(|m| m.damping_ratio.is_none()).collect();
+    assert_eq!(zero.len(), 1);
+    assert_eq!(zero[0].multiplicity, 2);
+    let mut names: Vec<&str> = zero[0]
+        .dominant
+        .iter()
+        .map(|k| lin.states[*k].name.as_str())
+        .collect();
+    names.sort();
+    assert_eq!(names, ["body_height", "road_height"]);
 }
 
 #[test]

@@ -167,10 +167,23 @@ fn body_modes_and_wheel_hop_at_12_5_m_per_s() {
     // Roll dominates one of them (it also takes part in the lateral pair).
     let roll = mode_with(&lin, &modes, &["body.roll_inertia.p"]);
     assert_eq!(roll.iter().filter(|m| m.frequency_hz < 1.4).count(), 1);
-    // Six integrators: x, y, heading, forward momentum (no drag or rolling
-    // resistance), steer angle and steering-motor angle.
+    // Nine integrators: x, y, heading, roll and pitch angles, hand-wheel
+    // angle, steer angle, steering-motor angle, and the forward momentum
+    // (no drag or rolling resistance).
     let zero = modes.iter().find(|m| m.damping_ratio.is_none()).unwrap();
-    assert_eq!(zero.multiplicity, 6);
+    assert_eq!(zero.multiplicity, 9);
+    let zeros: Vec<String> = zero
+        .participation
+        .iter()
+        .filter(|(_, s)| *s > 0.01)
+        .map(|(k, _)| lin.states[*k].name.clone())
+        .collect();
+    // Their eigenvectors: the integrators nothing reads back (heading,
+    // steering-motor angle and forward momentum sit in Jordan chains behind
+    // them, so they have no eigenvectors of their own).
+    for n in ["trajectory.x", "trajectory.y", "steering.handwheel_angle"] {
+        assert!(zeros.iter().any(|z| z == n), "{n}: {zeros:?}");
+    }
 }
 
 /// A small pitch disturbance at 12.5 m/s, integrated by RK4: the envelope's
