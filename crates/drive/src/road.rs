@@ -13,7 +13,11 @@
 //! `Gd(n) = Gd(n0) (n / n0)^(-w)`, `n0 = 0.1` cycles/m, between `n_min` and
 //! `n_max` (log-spaced components). Its slope is tabulated on a fine
 //! spatial grid and interpolated linearly, so evaluation in the inner loop
-//! costs two table reads; outside the grid the exact sum is evaluated.
+//! costs two table reads; outside the grid the exact sum is evaluated. The
+//! table is filled in blocks of 512 points when the car first reaches
+//! them, eight waves rotated at a time (bit-identical to one at a time).
+
+use std::sync::OnceLock;
 
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -194,8 +198,8 @@ struct RandomRoad {
     right: Vec<Wave>,
     s0: f64,
     ds: f64,
-    slope_left: Vec<f64>,
-    slope_right: Vec<f64>,
+    slope_left: SlopeTable,
+    slope_right: SlopeTable,
     /// RMS of the slope \[-\].
     rms_slope: f64,
 }
@@ -214,26 +218,89 @@ fn slope(waves: &[Wave], s: f64) -> f64 {
         .sum()
 }
 
-/// Tabulates the slope of `waves` at `s0 + j ds`, `j < n`, by rotating each
-/// wave's phasor (re-anchored exactly every 512 points).
-fn tabulate(waves: &[Wave], s0: f64, ds: f64, n: usize) -> Vec<f64> {
-    let mut out = vec![0.0; n];
-    for w in waves {
-        let (sd, cd) = (w.k * ds).sin_cos();
-        let mut j = 0;
-        while j < n {
-            let (mut s, mut c) = (w.k * (s0 + j as f64 * ds) + w.phase).sin_cos();
-            let end = (j + 512).min(n);
-            for v in &mut out[j..end] {
-                *v -= w.amp * w.k * s;
-                let s_new = s * cd + c * sd;
-                c = c * cd - s * sd;
-                s = s_new;
+/// Points per block of the slope table: each wave's phasor is anchored
+/// exactly (one `sin_cos`) at the start of every block and rotated along it.
+const BLOCK: usize = 512;
+
+/// Waves rotated together: independent recurrences that the CPU overlaps
+/// (one wave alone is a chain of dependent multiply-adds).
+const LANES: usize = 8;
+
+/// The slope of `waves` at `s0 + j ds` for `j` in `j0..j0 + len`, by
+/// rotating each wave's phasor from its exact value at `j0`.
+///
+/// Each point's terms are subtracted in wave order, starting from 0, and
+/// each phasor follows the same recurrence whether the waves are rotated
+/// one at a time or `LANES` together, so the table is the same bit for bit
+/// as a wave-by-wave tabulation (a test keeps that one to compare).
+fn tabulate_block(waves: &[Wave], s0: f64, ds: f64, j0: usize, len: usize) -> Box<[f64]> {
+    let mut out = vec![0.0; len].into_boxed_slice();
+    let anchor = s0 + j0 as f64 * ds;
+    let mut chunks = waves.chunks_exact(LANES);
+    for group in &mut chunks {
+        let mut ak = [0.0; LANES];
+        let mut s = [0.0; LANES];
+        let mut c = [0.0; LANES];
+        let mut sd = [0.0; LANES];
+        let mut cd = [0.0; LANES];
+        for (i, w) in group.iter().enumerate() {
+            ak[i] = w.amp * w.k;
+            (sd[i], cd[i]) = (w.k * ds).sin_cos();
+            (s[i], c[i]) = (w.k * anchor + w.phase).sin_cos();
+        }
+        for v in out.iter_mut() {
+            let mut acc = *v;
+            for i in 0..LANES {
+                acc -= ak[i] * s[i];
             }
-            j = end;
+            *v = acc;
+            for i in 0..LANES {
+                let s_new = s[i] * cd[i] + c[i] * sd[i];
+                c[i] = c[i] * cd[i] - s[i] * sd[i];
+                s[i] = s_new;
+            }
+        }
+    }
+    for w in chunks.remainder() {
+        let (sd, cd) = (w.k * ds).sin_cos();
+        let (mut s, mut c) = (w.k * anchor + w.phase).sin_cos();
+        for v in out.iter_mut() {
+            *v -= w.amp * w.k * s;
+            let s_new = s * cd + c * sd;
+            c = c * cd - s * sd;
+            s = s_new;
         }
     }
     out
+}
+
+/// The slope table of one track over `n` points from `s0` at spacing `ds`,
+/// filled a block at a time when the car first needs it: a run pays only
+/// for the road it drives over, not for the margin of the table.
+#[derive(Debug, Clone)]
+struct SlopeTable {
+    n: usize,
+    blocks: Vec<OnceLock<Box<[f64]>>>,
+}
+
+impl SlopeTable {
+    fn new(n: usize) -> Self {
+        Self {
+            n,
+            blocks: (0..n.div_ceil(BLOCK)).map(|_| OnceLock::new()).collect(),
+        }
+    }
+
+    /// Table value `j < n`.
+    #[inline]
+    fn get(&self, waves: &[Wave], s0: f64, ds: f64, j: usize) -> f64 {
+        let b = j / BLOCK;
+        let block = self.blocks[b].get_or_init(|| {
+            let j0 = b * BLOCK;
+            tabulate_block(waves, s0, ds, j0, BLOCK.min(self.n - j0))
+        });
+        block[j - b * BLOCK]
+    }
 }
 
 /// The road under the car.
@@ -334,8 +401,8 @@ impl Road {
                 });
             }
         }
-        let slope_left = tabulate(&left, start, ds, n_pts);
-        let slope_right = tabulate(&right, start, ds, n_pts);
+        let slope_left = SlopeTable::new(n_pts);
+        let slope_right = SlopeTable::new(n_pts);
         Ok(Self {
             random: Some(RandomRoad {
                 params: *params,
@@ -377,20 +444,21 @@ impl Road {
         let Some(r) = &self.random else {
             return 0.0;
         };
-        let table = match track {
-            Track::Left => &r.slope_left,
-            Track::Right => &r.slope_right,
+        let (table, waves) = match track {
+            Track::Left => (&r.slope_left, &r.left),
+            Track::Right => (&r.slope_right, &r.right),
         };
         let u = (s - r.s0) / r.ds;
-        if u >= 0.0 && u < (table.len() - 1) as f64 {
+        if u >= 0.0 && u < (table.n - 1) as f64 {
             let j = u as usize;
             let f = u - j as f64;
-            table[j] + f * (table[j + 1] - table[j])
+            let (a, b) = (
+                table.get(waves, r.s0, r.ds, j),
+                table.get(waves, r.s0, r.ds, j + 1),
+            );
+            a + f * (b - a)
         } else {
-            match track {
-                Track::Left => slope(&r.left, s),
-                Track::Right => slope(&r.right, s),
-            }
+            slope(waves, s)
         }
     }
 
@@ -412,6 +480,62 @@ impl Road {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The wave-by-wave tabulation the road used before blocks were filled
+    /// lazily and eight waves at a time (kept verbatim as the reference).
+    fn tabulate_reference(waves: &[Wave], s0: f64, ds: f64, n: usize) -> Vec<f64> {
+        let mut out = vec![0.0; n];
+        for w in waves {
+            let (sd, cd) = (w.k * ds).sin_cos();
+            let mut j = 0;
+            while j < n {
+                let (mut s, mut c) = (w.k * (s0 + j as f64 * ds) + w.phase).sin_cos();
+                let end = (j + 512).min(n);
+                for v in &mut out[j..end] {
+                    *v -= w.amp * w.k * s;
+                    let s_new = s * cd + c * sd;
+                    c = c * cd - s * sd;
+                    s = s_new;
+                }
+                j = end;
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn lazy_blocks_are_bit_identical_to_the_wave_by_wave_table() {
+        // Correlation 0.3 gives the right track 512 waves; 7 components
+        // leave a remainder after the groups of eight.
+        for (seed, rho, components) in [(1, 0.0, 256), (2, 0.3, 256), (3, -0.5, 7)] {
+            let p = RandomRoadParams {
+                seed,
+                correlation: rho,
+                components,
+                ..Default::default()
+            };
+            let (start, end) = (-3.7, 61.3);
+            let road = Road::random(&p, start, end).unwrap();
+            let r = road.random.as_ref().unwrap();
+            for (track, waves, table) in [
+                (Track::Left, &r.left, &r.slope_left),
+                (Track::Right, &r.right, &r.slope_right),
+            ] {
+                let reference = tabulate_reference(waves, r.s0, r.ds, table.n);
+                // Visit the table out of order, as a car reversing would.
+                for j in (0..table.n).rev() {
+                    let got = table.get(waves, r.s0, r.ds, j);
+                    assert_eq!(got.to_bits(), reference[j].to_bits(), "{track:?} {j}");
+                }
+                // The interpolated slope uses the same table.
+                let sq = start + 1234.5 * r.ds;
+                let u = (sq - r.s0) / r.ds;
+                let (jq, f) = (u as usize, u - (u as usize) as f64);
+                let want = reference[jq] + f * (reference[jq + 1] - reference[jq]);
+                assert_eq!(road.slope(track, sq), want);
+            }
+        }
+    }
 
     fn road(seed: u64, rho: f64) -> Road {
         let p = RandomRoadParams {
