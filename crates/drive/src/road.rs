@@ -18,6 +18,7 @@
 //! them, eight waves rotated at a time (bit-identical to one at a time).
 
 use std::sync::OnceLock;
+use std::sync::atomic::{AtomicU64, Ordering};
 
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -233,8 +234,8 @@ const LANES: usize = 8;
 /// each phasor follows the same recurrence whether the waves are rotated
 /// one at a time or `LANES` together, so the table is the same bit for bit
 /// as a wave-by-wave tabulation (a test keeps that one to compare).
-fn tabulate_block(waves: &[Wave], s0: f64, ds: f64, j0: usize, len: usize) -> Box<[f64]> {
-    let mut out = vec![0.0; len].into_boxed_slice();
+fn tabulate_block(waves: &[Wave], s0: f64, ds: f64, j0: usize, out: &mut [f64]) {
+    out.fill(0.0);
     let anchor = s0 + j0 as f64 * ds;
     let mut chunks = waves.chunks_exact(LANES);
     for group in &mut chunks {
@@ -271,23 +272,41 @@ fn tabulate_block(waves: &[Wave], s0: f64, ds: f64, j0: usize, len: usize) -> Bo
             s = s_new;
         }
     }
-    out
 }
 
 /// The slope table of one track over `n` points from `s0` at spacing `ds`,
 /// filled a block at a time when the car first needs it: a run pays only
-/// for the road it drives over, not for the margin of the table.
-#[derive(Debug, Clone)]
+/// for the road it drives over, not for the margin of the table. The
+/// storage is allocated with the road, so filling allocates nothing; the
+/// values are kept as `f64` bits in relaxed atomics (plain loads and
+/// stores on common CPUs), published by the block's `OnceLock`.
+#[derive(Debug)]
 struct SlopeTable {
     n: usize,
-    blocks: Vec<OnceLock<Box<[f64]>>>,
+    values: Vec<AtomicU64>,
+    filled: Vec<OnceLock<()>>,
+}
+
+impl Clone for SlopeTable {
+    fn clone(&self) -> Self {
+        Self {
+            n: self.n,
+            values: self
+                .values
+                .iter()
+                .map(|v| AtomicU64::new(v.load(Ordering::Relaxed)))
+                .collect(),
+            filled: self.filled.clone(),
+        }
+    }
 }
 
 impl SlopeTable {
     fn new(n: usize) -> Self {
         Self {
             n,
-            blocks: (0..n.div_ceil(BLOCK)).map(|_| OnceLock::new()).collect(),
+            values: (0..n).map(|_| AtomicU64::new(0)).collect(),
+            filled: (0..n.div_ceil(BLOCK)).map(|_| OnceLock::new()).collect(),
         }
     }
 
@@ -295,11 +314,16 @@ impl SlopeTable {
     #[inline]
     fn get(&self, waves: &[Wave], s0: f64, ds: f64, j: usize) -> f64 {
         let b = j / BLOCK;
-        let block = self.blocks[b].get_or_init(|| {
+        self.filled[b].get_or_init(|| {
             let j0 = b * BLOCK;
-            tabulate_block(waves, s0, ds, j0, BLOCK.min(self.n - j0))
+            let len = BLOCK.min(self.n - j0);
+            let mut buf = [0.0; BLOCK];
+            tabulate_block(waves, s0, ds, j0, &mut buf[..len]);
+            for (slot, v) in self.values[j0..j0 + len].iter().zip(&buf[..len]) {
+                slot.store(v.to_bits(), Ordering::Relaxed);
+            }
         });
-        block[j - b * BLOCK]
+        f64::from_bits(self.values[j].load(Ordering::Relaxed))
     }
 }
 

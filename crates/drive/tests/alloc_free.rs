@@ -2,6 +2,7 @@
 //! run does not grow with its length.
 
 use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use bondsim_drive::closed_loop::from_parts;
@@ -14,16 +15,29 @@ struct Counting;
 
 static ALLOCS: AtomicUsize = AtomicUsize::new(0);
 
+thread_local! {
+    /// Whether this thread's allocations are counted: only the thread
+    /// running the simulation, so the test harness allocating on its own
+    /// thread at the same moment does not change the count.
+    static COUNTED: Cell<bool> = const { Cell::new(false) };
+}
+
+fn count() {
+    if COUNTED.with(Cell::get) {
+        ALLOCS.fetch_add(1, Ordering::Relaxed);
+    }
+}
+
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::Relaxed);
+        count();
         unsafe { System.alloc(layout) }
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
         unsafe { System.dealloc(ptr, layout) }
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::Relaxed);
+        count();
         unsafe { System.realloc(ptr, layout, new_size) }
     }
 }
@@ -50,7 +64,9 @@ fn allocations(kind: IntegratorKind, yaw: &str, duration: f64) -> usize {
     let x0 = car.initial_state(parts.initial_speed);
     let mut sim = from_parts(car, x0, parts).unwrap();
     let before = ALLOCS.load(Ordering::Relaxed);
+    COUNTED.with(|c| c.set(true));
     let trace = sim.run(|_| {}).unwrap();
+    COUNTED.with(|c| c.set(false));
     let n = ALLOCS.load(Ordering::Relaxed) - before;
     drop(trace);
     n
