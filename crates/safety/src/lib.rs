@@ -4,6 +4,7 @@
 //! | procedure | module | what |
 //! |---|---|---|
 //! | `fmvss126` (alias `r140`) | [`fmvss126`] | ESC: slowly increasing steer for A, then sine with dwell from 1.5 A; yaw-rate ratios and lateral displacement |
+//! | `iso4138` | [`iso4138`] | steady-state circular driving, constant radius: steering-wheel angle, sideslip, roll against a_y; understeer gradient |
 //!
 //! Every procedure runs the car once per [`Control`] variant (uncontrolled
 //! and with each of the paper's yaw controllers), and returns a
@@ -21,6 +22,7 @@
 
 pub mod bicycle;
 pub mod fmvss126;
+pub mod iso4138;
 pub mod report;
 pub mod setup;
 
@@ -35,10 +37,12 @@ pub enum Procedure {
         /// Reported under UN R140's name.
         r140: bool,
     },
+    /// ISO 4138 steady-state circular driving, constant radius.
+    Iso4138,
 }
 
 /// The names [`Procedure::from_name`] knows.
-pub const PROCEDURES: [&str; 2] = ["fmvss126", "r140"];
+pub const PROCEDURES: [&str; 3] = ["fmvss126", "r140", "iso4138"];
 
 impl Procedure {
     /// The procedure called `name` (case-insensitive).
@@ -46,6 +50,7 @@ impl Procedure {
         Ok(match name.to_ascii_lowercase().as_str() {
             "fmvss126" | "fmvss-126" => Self::Fmvss126 { r140: false },
             "r140" | "unr140" | "un-r140" => Self::Fmvss126 { r140: true },
+            "iso4138" | "iso-4138" => Self::Iso4138,
             _ => {
                 return Err(SafetyError::UnknownProcedure {
                     name: name.to_string(),
@@ -60,6 +65,7 @@ impl Procedure {
         match self {
             Self::Fmvss126 { r140: false } => "fmvss126",
             Self::Fmvss126 { r140: true } => "r140",
+            Self::Iso4138 => "iso4138",
         }
     }
 
@@ -67,6 +73,7 @@ impl Procedure {
     pub fn run(self, setup: &TestSetup) -> Result<Report, SafetyError> {
         match self {
             Self::Fmvss126 { r140 } => fmvss126::run(setup, r140),
+            Self::Iso4138 => iso4138::run(setup),
         }
     }
 }

@@ -1,0 +1,66 @@
+//! ISO 4138: the understeer gradient against the linear bicycle model at
+//! small lateral acceleration; an oversteering car's is negative.
+
+use bondsim_safety::iso4138::{self, LINEAR_TO, Point, bicycle_gradient, gradient, point, spec};
+use bondsim_safety::{Control, TestSetup};
+use bondsim_vehicle::params::VehicleParams;
+
+fn points(setup: &TestSetup, to: f64) -> Vec<Point> {
+    let a = setup.params.body.cg_to_front_axle;
+    let levels: Vec<f64> = (1..=((to / iso4138::AY_STEP) as usize))
+        .map(|k| k as f64 * iso4138::AY_STEP)
+        .collect();
+    let jobs: Vec<_> = levels
+        .iter()
+        .map(|&l| (Control::None, spec(setup, l, true).unwrap()))
+        .collect();
+    setup
+        .run_all(&jobs)
+        .into_iter()
+        .zip(&jobs)
+        .zip(&levels)
+        .map(|((tr, (_, job)), &l)| {
+            point(&tr.unwrap(), &job.path.as_ref().unwrap().0, a, l, true).unwrap()
+        })
+        .collect()
+}
+
+#[test]
+fn understeer_gradient_matches_the_bicycle_model_at_small_ay() {
+    let setup = TestSetup::new(VehicleParams::default(), vec![Control::None]);
+    let pts = points(&setup, LINEAR_TO);
+    let g = gradient(&pts, |p| p.steering_wheel_deg).unwrap();
+    let b = bicycle_gradient(&setup);
+    eprintln!("understeer gradient {g:.3} deg/g, bicycle {b:.3} deg/g");
+    assert!((g - b).abs() < 0.03 * b, "{g} vs {b}");
+    // The intercept is the Ackermann angle l / R at the steering wheel.
+    let p = &setup.params;
+    let ackermann = (p.wheelbase() / iso4138::RADIUS / p.steering.gear_ratio).to_degrees();
+    let first = &pts[0];
+    let predicted = ackermann + b * first.ay / 9.81;
+    assert!(
+        (first.steering_wheel_deg - predicted).abs() < 0.03 * predicted,
+        "{first:?} vs {predicted}"
+    );
+    // Roll grows with a_y, outward.
+    assert!(
+        pts.windows(2)
+            .all(|w| w[1].roll_deg > w[0].roll_deg && w[0].roll_deg > 0.0)
+    );
+}
+
+#[test]
+fn an_oversteering_car_has_a_negative_gradient() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../vehicle/variants/rear_heavy.toml");
+    let setup = TestSetup::new(
+        VehicleParams::from_file(&path).unwrap(),
+        vec![Control::None],
+    );
+    // Up to 1 m/s^2: above, the path follower's loop rings on this car
+    // (see docs/safety-tests.md).
+    let g = gradient(&points(&setup, 1.0), |p| p.steering_wheel_deg).unwrap();
+    let b = bicycle_gradient(&setup);
+    eprintln!("rear heavy: {g:.3} deg/g, bicycle {b:.3}");
+    assert!(g < 0.0 && (g - b).abs() < 0.05 * b.abs(), "{g} vs {b}");
+}
