@@ -83,6 +83,9 @@ struct Assigner<'g> {
     effort_from: Vec<Option<End>>,
     reasons: Vec<Option<Reason>>,
     queue: Vec<BondId>,
+    /// Every bond in the order its causality was set (so that the bonds an
+    /// R element's choice settled are a tail of this, not a rescan).
+    log: Vec<BondId>,
 }
 
 impl<'g> Assigner<'g> {
@@ -122,6 +125,7 @@ impl<'g> Assigner<'g> {
                 self.effort_from[b.index()] = Some(end);
                 self.reasons[b.index()] = Some(reason);
                 self.queue.push(b);
+                self.log.push(b);
                 Ok(())
             }
             Some(e) if e == end => Ok(()),
@@ -290,6 +294,7 @@ pub fn assign(g: &BondGraph) -> Result<Causality, ModelError> {
         effort_from: vec![None; g.bonds.len()],
         reasons: vec![None; g.bonds.len()],
         queue: Vec::new(),
+        log: Vec::with_capacity(g.bonds.len()),
     };
 
     // 1. Hand pins.
@@ -361,15 +366,13 @@ pub fn assign(g: &BondGraph) -> Result<Causality, ModelError> {
             && a.effort_from[b.index()].is_none()
         {
             let sets = law.form() != ResistorForm::Conductance;
-            let before: Vec<bool> = a.effort_from.iter().map(|e| e.is_some()).collect();
+            let before = a.log.len();
             a.require(b, node, sets, Reason::Resistor(node), &[])?;
             a.propagate()?;
             loop_resistors.push(el.name.clone());
-            for (k, was) in before.iter().enumerate() {
-                if !was && a.effort_from[k].is_some() {
-                    loop_bonds.push(g.bonds[k].name.clone());
-                }
-            }
+            let mut settled: Vec<BondId> = a.log[before..].to_vec();
+            settled.sort();
+            loop_bonds.extend(settled.iter().map(|k| g.bonds[k.index()].name.clone()));
         }
     }
     // R fields: every port in resistance causality.
@@ -382,23 +385,28 @@ pub fn assign(g: &BondGraph) -> Result<Causality, ModelError> {
         let mut any = false;
         for b in bonds {
             if a.effort_from[b.index()].is_none() {
-                let before: Vec<bool> = a.effort_from.iter().map(|e| e.is_some()).collect();
+                let before = a.log.len();
                 a.require(b, node, true, Reason::Resistor(node), &[])?;
                 a.propagate()?;
                 any = true;
-                for (k, was) in before.iter().enumerate() {
-                    if !was && a.effort_from[k].is_some() {
-                        loop_bonds.push(g.bonds[k].name.clone());
-                    }
-                }
+                let mut settled: Vec<BondId> = a.log[before..].to_vec();
+                settled.sort();
+                loop_bonds.extend(settled.iter().map(|k| g.bonds[k.index()].name.clone()));
             }
         }
         if any {
             loop_resistors.push(el.name.clone());
         }
     }
-    // 5. Junction-structure loops left open.
-    while let Some(k) = a.effort_from.iter().position(|e| e.is_none()) {
+    // 5. Junction-structure loops left open (the scan resumes where it
+    // stopped: bonds before it are all set).
+    let mut scan = 0;
+    while let Some(k) = a.effort_from[scan..]
+        .iter()
+        .position(|e| e.is_none())
+        .map(|k| k + scan)
+    {
+        scan = k;
         let b = BondId::from_index(k);
         let from = g.bonds[k].from;
         a.require(b, from, true, Reason::Arbitrary, &[])?;
