@@ -12,7 +12,7 @@
 //! cargo run -p bondsim-engine --example rlc_in_rust
 //! ```
 
-use bondsim_engine::{BondGraph, Model, ResistorLaw, StorageLaw};
+use bondsim_engine::{GraphBuilder, Model, ResistorLaw, StorageLaw};
 use bondsim_ode::{Integrator, OdeSystem, Rk4};
 
 /// The compiled model as an ODE x' = f(t, x) with the input held.
@@ -33,21 +33,19 @@ impl OdeSystem for Circuit {
 
 fn build() -> Result<Model, Box<dyn std::error::Error>> {
     let (r, l, c) = (2.0, 0.5, 0.02);
-    let mut g = BondGraph::new();
-    let voltage = g.input("voltage", "V")?;
-    let source = g.mse("V", voltage)?;
-    let loop_ = g.one("loop")?;
-    let resistor = g.resistor("R", ResistorLaw::resistance(r))?;
-    let inductor = g.inertia("L", StorageLaw::inertance(l), "Wb")?;
-    let capacitor = g.compliance("C", StorageLaw::compliance(c), "C")?;
-    g.bond(source, loop_)?;
-    for e in [resistor, inductor, capacitor] {
-        g.bond(loop_, e)?;
-    }
-    let cap_bond = g
-        .bond_by_name("C")
-        .ok_or("the capacitor's bond is named `C`")?;
-    g.effort_detector("v_C", "V", cap_bond)?;
+    // GraphBuilder defers every check to compile(), which names the culprit.
+    let mut g = GraphBuilder::new();
+    let voltage = g.input("voltage", "V");
+    let source = g.mse("V", voltage);
+    let loop_ = g.one("loop");
+    let resistor = g.resistor("R", ResistorLaw::resistance(r));
+    let inductor = g.inertia("L", StorageLaw::inertance(l), "Wb");
+    let capacitor = g.compliance("C", StorageLaw::compliance(c), "C");
+    g.bond(source, loop_);
+    g.bond(loop_, resistor);
+    g.bond(loop_, inductor);
+    let cap_bond = g.bond(loop_, capacitor);
+    g.effort_detector("v_C", "V", cap_bond);
     Ok(g.compile()?)
 }
 

@@ -37,6 +37,7 @@
 //! ```
 
 mod bond;
+mod builder;
 pub mod builtin;
 mod causality;
 mod dot;
@@ -57,6 +58,7 @@ mod signal;
 pub mod source;
 
 pub use bond::{Bond, PortRef};
+pub use builder::GraphBuilder;
 pub use causality::{Causality, End, Reason};
 pub use element::{Element, ElementKind, Modulus};
 pub use equations::{StateInfo, StateKind};
