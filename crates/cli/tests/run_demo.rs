@@ -189,6 +189,14 @@ fn demo_writes_every_figure_trace_and_summary() {
             "{case}"
         );
     }
+    // The demo's traces are byte-identical to the golden traces saved
+    // before the layer split (crates/drive/tests/golden/README.md).
+    let golden = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../drive/tests/golden");
+    for case in ["uncontrolled", "steer_control", "brake_control"] {
+        let got = std::fs::read(dir.join(&format!("{case}.csv"))).unwrap();
+        let want = std::fs::read(golden.join(format!("{case}.csv"))).unwrap();
+        assert!(got == want, "{case}.csv differs from its golden trace");
+    }
     let md = std::fs::read_to_string(dir.join("summary.md")).unwrap();
     assert!(md.contains("| case |"), "{md}");
     let json: serde_json::Value =
