@@ -56,6 +56,9 @@ pub struct Summary {
     pub peak_brake_current_rl: Option<f64>,
     /// Metric name -> why it does not apply, for every `None` above.
     pub not_applicable: BTreeMap<String, String>,
+    /// The run's warnings: parameters outside their plausible range and
+    /// conditions counted during the run (wheels off the ground, ...).
+    pub warnings: Vec<String>,
 }
 
 /// The metrics of the table, in column order: (metric name, decimals).
@@ -97,6 +100,7 @@ impl Summary {
             peak_steer_current: v[5],
             peak_brake_current_rl: v[6],
             not_applicable,
+            warnings: Vec::new(),
         }
     }
 
@@ -143,6 +147,17 @@ fn legend(rows: &[Summary]) -> String {
     for r in rows {
         for (name, why) in &r.not_applicable {
             s.push_str(&format!("\n{}: {name} n/a: {why}", r.case));
+        }
+    }
+    for r in rows {
+        let n = r.warnings.len();
+        s.push_str(&format!(
+            "\n{}: {n} warning{}",
+            r.case,
+            if n == 1 { "" } else { "s" }
+        ));
+        for w in &r.warnings {
+            s.push_str(&format!("\n{}: warning: {w}", r.case));
         }
     }
     s

@@ -88,6 +88,7 @@ pub mod road;
 pub mod scenario;
 pub mod speed;
 pub mod test_plant;
+pub mod validity;
 pub mod vehicle_plant;
 
 /// The four corners in the order used throughout the crate: front left,

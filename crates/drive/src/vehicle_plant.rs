@@ -15,6 +15,7 @@ use bondsim_sim::runner::{SimError, Simulation};
 use crate::closed_loop::from_parts;
 use crate::geometry::VehicleGeometry;
 use crate::scenario::{Scenario, ScenarioError};
+use crate::validity::VehicleMonitor;
 
 /// The Margolis-Shim vehicle model (compiled from its bond graph) behind the
 /// [`Plant`] interface.
@@ -272,29 +273,35 @@ pub fn simulation_from_scenario(
     let plant = VehiclePlant::new(Vehicle::new(params)?);
     let parts = scenario.build(&plant.geometry())?;
     let x0 = plant.initial_state(parts.initial_speed);
-    from_parts(plant, x0, parts).map_err(|e| match e {
-        // Name the scenario's file and line for a sensor on no output.
-        SimError::Setup(SetupError::UnknownSensorSignal {
-            suggestion,
-            name,
-            available,
-        }) => {
-            let key = format!("sensors.{name}");
-            RunSetupError::Scenario(ScenarioError::Invalid {
-                file: scenario
-                    .source
-                    .as_ref()
-                    .map_or_else(|| "<scenario>".to_string(), |p| p.display().to_string()),
-                line: scenario.lines.line(&key),
-                key,
-                expected: format!(
-                    "a sensor on a vehicle output{suggestion} (outputs: {available})"
-                ),
-                found: format!("`{name}`"),
-            })
-        }
-        e => RunSetupError::Sim(e),
-    })
+    let monitor = Box::new(VehicleMonitor::new(
+        scenario.sim.integrator,
+        scenario.sim.step,
+    ));
+    from_parts(plant, x0, parts)
+        .and_then(|sim| sim.with_monitor(monitor))
+        .map_err(|e| match e {
+            // Name the scenario's file and line for a sensor on no output.
+            SimError::Setup(SetupError::UnknownSensorSignal {
+                suggestion,
+                name,
+                available,
+            }) => {
+                let key = format!("sensors.{name}");
+                RunSetupError::Scenario(ScenarioError::Invalid {
+                    file: scenario
+                        .source
+                        .as_ref()
+                        .map_or_else(|| "<scenario>".to_string(), |p| p.display().to_string()),
+                    line: scenario.lines.line(&key),
+                    key,
+                    expected: format!(
+                        "a sensor on a vehicle output{suggestion} (outputs: {available})"
+                    ),
+                    found: format!("`{name}`"),
+                })
+            }
+            e => RunSetupError::Sim(e),
+        })
 }
 
 /// [`simulation_from_scenario`] for a scenario file.

@@ -226,3 +226,60 @@ fn a_misspelt_sensor_gets_a_suggestion_and_its_line() {
     assert!(e.contains("did you mean `yaw_rate`?"), "{e}");
     assert!(e.contains(":5: `sensors.yawrate`"), "{e}");
 }
+
+fn vehicle_run(text: &str) -> Result<Vec<String>, String> {
+    let sc = Scenario::parse_str(text, "test.toml").map_err(|e| e.to_string())?;
+    let mut sim =
+        bondsim_drive::vehicle_plant::simulation_from_scenario(&sc).map_err(|e| e.to_string())?;
+    sim.run(|_| {}).map_err(|e| e.to_string())?;
+    let mut w: Vec<String> = sim
+        .plant()
+        .vehicle()
+        .params()
+        .warnings()
+        .iter()
+        .map(ToString::to_string)
+        .collect();
+    w.extend(sim.warnings().iter().map(ToString::to_string));
+    Ok(w)
+}
+
+/// Before: `step = 0.5` with RK4 ended with u = -4.8e289 m/s in the trace
+/// and exit 0; a tyre stiffness of 1e9 N/m made the car fly.
+#[test]
+fn a_run_that_leaves_physical_bounds_is_stopped_naming_the_cause() {
+    let steer =
+        "[driver.steer]\nkind = \"ramp\"\namplitude_deg = 45\nstart = 0.5\nduration = 1.0\n";
+    let e = vehicle_run(&scenario(
+        "duration = 10\nstep = 0.5",
+        &format!("{steer}[output]\ninterval = 0.5\n"),
+    ))
+    .unwrap_err();
+    assert!(
+        e.contains("left the model's valid range") && e.contains("sim.step = 0.5 s"),
+        "{e}"
+    );
+    let e = vehicle_run(&scenario(
+        "duration = 1",
+        &format!("{steer}[vehicle.wheel]\ntyre_stiffness = 1e9\n"),
+    ))
+    .unwrap_err();
+    assert!(e.contains("left the model's valid range at t = "), "{e}");
+}
+
+#[test]
+fn run_warnings_are_counted() {
+    let w = vehicle_run(&scenario(
+        "duration = 1.5",
+        "[road]\nkind = \"random\"\niso_class = \"G\"\nseed = 3\n",
+    ))
+    .unwrap();
+    assert!(
+        w.iter()
+            .any(|w| w.contains("all four wheels off the ground")),
+        "{w:?}"
+    );
+    // A plain run has none.
+    let w = vehicle_run(&scenario("duration = 0.5", "")).unwrap();
+    assert!(w.is_empty(), "{w:?}");
+}

@@ -15,6 +15,7 @@
 //! | [`table`] | a signal against time from CSV, linearly interpolated; errors name file, row and column |
 //! | [`model_plant`] | any compiled bond-graph `Model` as a plant, with its energy and power balance |
 //! | [`metrics`] | trace metrics by name (generic kinds; the vehicle's catalogue is in `bondsim-drive`), never NaN: n/a with a reason |
+//! | [`monitor`] | validity monitors: stop a run whose outputs leave physical bounds, count warnings |
 //! | [`sensor`] | per-signal sensor pipelines: lag, delay, sample-and-hold, bias, noise, quantisation |
 //! | [`controller`] | the [`controller::Controller`] trait, named signal slots, a PI law |
 //! | [`runner`] | the closed loop, [`runner::Simulation`] |
@@ -77,6 +78,7 @@ pub mod error;
 pub mod feed;
 pub mod metrics;
 pub mod model_plant;
+pub mod monitor;
 pub mod plant;
 pub mod run_file;
 pub mod runner;

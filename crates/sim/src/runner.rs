@@ -30,6 +30,7 @@ use bondsim_ode::{
 use crate::controller::{Commands, Controller, Measurements};
 use crate::error::{ParamError, SetupError, integer_ratio, list, positive};
 use crate::feed::{Feed, PlantSignals};
+use crate::monitor::{Monitor, RunWarning, Violation};
 use crate::plant::Plant;
 use crate::sensor::{Sensor, SensorConfig, stream_of};
 use crate::trace::Trace;
@@ -188,6 +189,17 @@ pub enum SimError {
         /// The cause.
         source: IntegratorError,
     },
+    /// A validity monitor stopped the run: an output left physical bounds.
+    #[error(
+        "the run left the model's valid range at t = {t} s: `{}` = {} breaks {}; likely cause: {}",
+        violation.signal, violation.value, violation.bound, violation.cause
+    )]
+    Invalid {
+        /// Time \[s\].
+        t: f64,
+        /// What the monitor found.
+        violation: Box<Violation>,
+    },
     /// The plant state became NaN or infinite.
     #[error("plant state `{state}` became non-finite at t = {t} s")]
     NonFinite {
@@ -255,6 +267,7 @@ pub struct Simulation<P: Plant> {
     breakpoints: Vec<f64>,
     /// Per feed: held at its mean over the current integration piece.
     feed_mean: Vec<bool>,
+    monitors: Vec<Box<dyn Monitor>>,
     controllers: Vec<Box<dyn Controller>>,
     /// Ticks between updates; 0 = only at t = 0.
     every: Vec<u64>,
@@ -524,6 +537,7 @@ impl<P: Plant> Simulation<P> {
             commands_of,
             feeds,
             feed_mean: vec![false; n_feeds],
+            monitors: Vec::new(),
             feed_signals,
             breakpoints,
             controllers,
@@ -537,6 +551,23 @@ impl<P: Plant> Simulation<P> {
             n_ticks,
             out_every,
         })
+    }
+
+    /// Adds a validity monitor, bound to the plant's signals: it sees the
+    /// outputs at every tick and may stop the run
+    /// ([`SimError::Invalid`]).
+    pub fn with_monitor(mut self, mut monitor: Box<dyn Monitor>) -> Result<Self, SimError> {
+        monitor.bind(PlantSignals {
+            inputs: self.plant.input_names(),
+            outputs: self.plant.output_names(),
+        })?;
+        self.monitors.push(monitor);
+        Ok(self)
+    }
+
+    /// The conditions the monitors counted in the last run.
+    pub fn warnings(&self) -> Vec<RunWarning> {
+        self.monitors.iter().flat_map(|m| m.warnings()).collect()
     }
 
     /// The plant.
@@ -601,6 +632,9 @@ impl<P: Plant> Simulation<P> {
         for (_, s) in self.sensors.iter_mut() {
             s.reset();
         }
+        for m in self.monitors.iter_mut() {
+            m.reset();
+        }
         let rows = (self.n_ticks / self.out_every + 2) as usize;
         let mut trace = Trace::new(self.column_names.clone(), rows);
         for k in 0..=self.n_ticks {
@@ -610,6 +644,13 @@ impl<P: Plant> Simulation<P> {
             self.plant.outputs(t, &self.x, &self.u, &mut self.y);
             for f in self.feeds.iter_mut() {
                 f.observe(t, &self.y);
+            }
+            for m in self.monitors.iter_mut() {
+                m.check(t, self.config.tick, &self.y)
+                    .map_err(|violation| SimError::Invalid {
+                        t,
+                        violation: Box::new(violation),
+                    })?;
             }
             // 2. Measurements.
             {

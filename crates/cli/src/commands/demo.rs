@@ -21,8 +21,8 @@ use clap::Args;
 use indicatif::MultiProgress;
 
 use super::run::{
-    RunError, column, progress_bar, run_simulation, trace_units, write_summaries, write_trace,
-    write_trace_units,
+    RunError, column, progress_bar, run_simulation, run_warnings, trace_units, write_summaries,
+    write_trace, write_trace_units,
 };
 use crate::error::CliError;
 use crate::output_dir::OutputDir;
@@ -50,6 +50,10 @@ struct Case {
     file: &'static str,
     text: &'static str,
 }
+
+/// What a case's thread returns: its trace, the units of its columns, its
+/// warnings.
+type CaseRun = (Trace, Vec<String>, Vec<String>);
 
 /// The shipped scenarios, in the paper's order, then our improvement.
 const CASES: [Case; 4] = [
@@ -96,20 +100,20 @@ pub fn run(args: DemoArgs, out: &mut dyn Write) -> Result<(), CliError> {
     let mut folder = OutputDir::prepare(&dir, args.force).map_err(RunError::from)?;
 
     let multi = MultiProgress::new();
-    let traces: Vec<Result<(Trace, Vec<String>), RunError>> = std::thread::scope(|s| {
+    let traces: Vec<Result<CaseRun, RunError>> = std::thread::scope(|s| {
         let handles: Vec<_> = CASES
             .iter()
             .zip(&scenarios)
             .map(|(case, sc)| {
                 let multi = &multi;
-                s.spawn(move || -> Result<(Trace, Vec<String>), RunError> {
+                s.spawn(move || -> Result<CaseRun, RunError> {
                     let mut sim = simulation_from_scenario(sc)?;
                     let bar = progress_bar(Some(multi), case.name, sim.config().duration);
                     let trace = run_simulation(&mut sim, case.file, &bar);
                     bar.finish();
                     let trace = trace?;
                     let units = trace_units(sim.plant(), &trace);
-                    Ok((trace, units))
+                    Ok((trace, units, run_warnings(&sim)))
                 })
             })
             .collect();
@@ -126,11 +130,14 @@ pub fn run(args: DemoArgs, out: &mut dyn Write) -> Result<(), CliError> {
             .collect()
     });
     let _ = multi.clear();
-    let (traces, units): (Vec<Trace>, Vec<Vec<String>>) = traces
-        .into_iter()
-        .collect::<Result<Vec<_>, _>>()?
-        .into_iter()
-        .unzip();
+    let mut traces_units = Vec::new();
+    let mut warnings = Vec::new();
+    for r in traces {
+        let (trace, unit, warn) = r?;
+        traces_units.push((trace, unit));
+        warnings.push(warn);
+    }
+    let (traces, units): (Vec<Trace>, Vec<Vec<String>>) = traces_units.into_iter().unzip();
 
     for ((case, trace), unit) in CASES.iter().zip(&traces).zip(&units) {
         write_trace(&mut folder, &format!("{}.csv", case.name), trace)?;
@@ -144,7 +151,16 @@ pub fn run(args: DemoArgs, out: &mut dyn Write) -> Result<(), CliError> {
     let rows = CASES
         .iter()
         .zip(&traces)
-        .map(|(case, trace)| Summary::from_trace(case.name, trace, STEADY_FROM))
+        .zip(warnings)
+        .map(|((case, trace), warnings)| {
+            for w in &warnings {
+                eprintln!("warning: {}: {w}", case.name);
+            }
+            Summary {
+                warnings,
+                ..Summary::from_trace(case.name, trace, STEADY_FROM)
+            }
+        })
         .collect::<Vec<_>>();
     write_summaries(
         &mut folder,

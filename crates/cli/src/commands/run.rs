@@ -123,13 +123,18 @@ pub fn run(args: RunArgs, out: &mut dyn Write) -> Result<(), CliError> {
     } else {
         0.5 * end
     };
-    let summary = Summary::from_trace(&stem, &trace, from);
+    let mut summary = Summary::from_trace(&stem, &trace, from);
+    summary.warnings = run_warnings(&sim);
+    for w in &summary.warnings {
+        eprintln!("warning: {label}: {w}");
+    }
     let rows = std::slice::from_ref(&summary);
     write_summaries(&mut folder, &format!("bondsim run: {label}"), from, rows)?;
     let written = folder
         .commit(serde_json::json!({
             "command": "run",
             "scenario": label,
+            "warnings": summary.warnings,
         }))
         .map_err(RunError::from)?;
 
@@ -144,6 +149,21 @@ pub fn run(args: RunArgs, out: &mut dyn Write) -> Result<(), CliError> {
     writeln!(out)?;
     out.write_all(summary::text_table(rows).as_bytes())?;
     Ok(())
+}
+
+/// The warnings of a finished run: vehicle parameters outside their
+/// plausible range, then the conditions its validity monitor counted.
+pub fn run_warnings(sim: &Simulation<VehiclePlant>) -> Vec<String> {
+    let mut out: Vec<String> = sim
+        .plant()
+        .vehicle()
+        .params()
+        .warnings()
+        .iter()
+        .map(ToString::to_string)
+        .collect();
+    out.extend(sim.warnings().iter().map(ToString::to_string));
+    out
 }
 
 /// Writes `summary.md` and `summary.json` for `rows` (steady-state window

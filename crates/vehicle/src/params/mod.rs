@@ -21,6 +21,7 @@ mod body;
 mod brake;
 mod environment;
 mod error;
+pub mod ranges;
 mod rules;
 mod source;
 mod steering;
@@ -143,6 +144,12 @@ impl VehicleParams {
             ));
         }
         Ok(())
+    }
+
+    /// Every value outside its plausible range ([`ranges::RANGES`]), in
+    /// file order: accepted, but worth a warning with the run.
+    pub fn warnings(&self) -> Vec<ranges::RangeWarning> {
+        self.fields().iter().filter_map(Field::warning).collect()
     }
 
     /// Every numeric key with its value and rule, in file order.

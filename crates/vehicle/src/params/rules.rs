@@ -101,11 +101,39 @@ impl Field {
     /// `Ok` if the value satisfies the rule, otherwise an in-memory error
     /// naming the key (the loader adds file name and line).
     pub(crate) fn check(&self) -> Result<(), ParamsError> {
-        if self.rule.accepts(self.value) {
-            Ok(())
-        } else {
-            Err(out_of_range(self.key, self.value, self.expected()))
+        if !self.rule.accepts(self.value) {
+            return Err(out_of_range(self.key, self.value, self.expected()));
         }
+        if let (Some((lo, hi)), Some((plo, phi))) = (
+            super::ranges::possible(self.key),
+            super::ranges::plausible(self.key),
+        ) && !(lo..=hi).contains(&self.value)
+            // Where zero means "none" (no damping, no trail) it stays
+            // possible.
+            && !(self.rule == Rule::NonNegative && self.value == 0.0)
+        {
+            let unit = if self.unit == "1" { "" } else { self.unit };
+            return Err(out_of_range(
+                self.key,
+                self.value,
+                format!(
+                    "cannot be a road vehicle's: must lie within [{lo}, {hi}] {unit} (plausible range [{plo}, {phi}] {unit})"
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    /// The warning for a value outside the plausible range, if it is.
+    pub(crate) fn warning(&self) -> Option<super::ranges::RangeWarning> {
+        let (lo, hi) = super::ranges::plausible(self.key)?;
+        (!(lo..=hi).contains(&self.value)).then(|| super::ranges::RangeWarning {
+            key: self.key.to_string(),
+            value: self.value,
+            lo,
+            hi,
+            unit: self.unit,
+        })
     }
 }
 
