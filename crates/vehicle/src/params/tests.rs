@@ -98,6 +98,7 @@ fn dotted_and_inline_keys_are_accepted() {
 fn model_names_parse() {
     for kind in [
         TyreModelKind::Linear,
+        TyreModelKind::LinearUncapped,
         TyreModelKind::Pacejka,
         TyreModelKind::Dugoff,
     ] {

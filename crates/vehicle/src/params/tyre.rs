@@ -13,6 +13,14 @@ pub enum TyreModelKind {
     /// F_C = -C_alpha alpha N / N0, limited to the friction circle mu N.
     #[default]
     Linear,
+    /// `"linear_uncapped"`: the paper's eqs. 2-5 literally, F_L = Sl s N,
+    /// F_C = -C_alpha alpha N / N0, with **no** friction limit (the paper
+    /// states none). With Sl = 8.33 the longitudinal force alone passes
+    /// mu N = N at slip 0.12, so beyond the 12 % slip limit this tyre keeps
+    /// gaining force where a real one saturates; use it to compare with the
+    /// paper, not to study the limit.
+    #[serde(rename = "linear_uncapped")]
+    LinearUncapped,
     /// `"pacejka"`: Magic Formula curves, combined slip by normalised slips
     /// inside the friction ellipse; see [`PacejkaParams`].
     Pacejka,
@@ -21,10 +29,12 @@ pub enum TyreModelKind {
 }
 
 impl TyreModelKind {
-    /// The name used in TOML files: `"linear"`, `"pacejka"` or `"dugoff"`.
+    /// The name used in TOML files: `"linear"`, `"linear_uncapped"`,
+    /// `"pacejka"` or `"dugoff"`.
     pub fn name(self) -> &'static str {
         match self {
             TyreModelKind::Linear => "linear",
+            TyreModelKind::LinearUncapped => "linear_uncapped",
             TyreModelKind::Pacejka => "pacejka",
             TyreModelKind::Dugoff => "dugoff",
         }
@@ -40,7 +50,9 @@ impl TyreModelKind {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct TyreParams {
-    /// The force law: `"linear"` (default), `"pacejka"` or `"dugoff"`.
+    /// The force law: `"linear"` (default: eqs. 2-5 limited to the friction
+    /// circle mu N), `"linear_uncapped"` (eqs. 2-5 with no limit, as the
+    /// paper writes them), `"pacejka"` or `"dugoff"`.
     pub model: TyreModelKind,
     /// Cornering stiffness of one axle (two tyres) at the nominal load,
     /// N/rad, > 0. Default 61 754 (Table 1); each tyre gets half, scaled by

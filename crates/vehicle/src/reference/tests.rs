@@ -194,6 +194,7 @@ fn invalid_parameters_are_rejected() {
 fn static_state_is_an_equilibrium() {
     for kind in [
         TyreModelKind::Linear,
+        TyreModelKind::LinearUncapped,
         TyreModelKind::Pacejka,
         TyreModelKind::Dugoff,
     ] {

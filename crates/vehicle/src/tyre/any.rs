@@ -8,7 +8,7 @@ use crate::params::{TyreModelKind, VehicleParams};
 /// of times.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum AnyTyre {
-    /// The paper's linear law ([`LinearTyre`]).
+    /// The paper's linear law, capped or not ([`LinearTyre`]).
     Linear(LinearTyre),
     /// The Magic Formula ([`PacejkaTyre`]).
     Pacejka(PacejkaTyre),
@@ -21,6 +21,7 @@ impl AnyTyre {
     pub fn from_params(params: &VehicleParams) -> Self {
         match params.tyre.model {
             TyreModelKind::Linear => AnyTyre::Linear(LinearTyre::new(params)),
+            TyreModelKind::LinearUncapped => AnyTyre::Linear(LinearTyre::uncapped(params)),
             TyreModelKind::Pacejka => AnyTyre::Pacejka(PacejkaTyre::new(params)),
             TyreModelKind::Dugoff => AnyTyre::Dugoff(DugoffTyre::new(params)),
         }
@@ -50,6 +51,7 @@ impl TyreModel for AnyTyre {
 pub fn tyre_model_from_params(params: &VehicleParams) -> Box<dyn TyreModel> {
     match params.tyre.model {
         TyreModelKind::Linear => Box::new(LinearTyre::new(params)),
+        TyreModelKind::LinearUncapped => Box::new(LinearTyre::uncapped(params)),
         TyreModelKind::Pacejka => Box::new(PacejkaTyre::new(params)),
         TyreModelKind::Dugoff => Box::new(DugoffTyre::new(params)),
     }

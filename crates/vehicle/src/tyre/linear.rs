@@ -13,7 +13,21 @@ use crate::params::VehicleParams;
 /// with s = v_s / d and alpha = v_t / d ([`super::regularised_speed`]). If
 /// the resultant exceeds mu N both components are scaled down by the same
 /// factor onto the friction circle; below that limit the law is exactly the
-/// paper's.
+/// paper's. With the defaults (Sl = 8.33, mu = 1) the longitudinal force
+/// alone reaches mu N at slip 1/8.33 = 0.12, the paper's slip limit, so the
+/// cap binds there. [`LinearTyre::uncapped`] (`tyre.model =
+/// "linear_uncapped"`) is the paper's law with no cap.
+///
+/// ```
+/// use bondsim_vehicle::params::VehicleParams;
+/// use bondsim_vehicle::tyre::{LinearTyre, TyreInput, TyreModel};
+/// let p = VehicleParams::default();
+/// // Locked wheel at 10 m/s (slip -1) under 4000 N.
+/// let input = TyreInput { slip_velocity: -10.0, long_velocity: 10.0, lat_velocity: 0.0,
+///                         normal_force: 4000.0, nominal_load: 4000.0 };
+/// assert!((LinearTyre::new(&p).forces(&input).long + 4000.0).abs() < 1e-9); // mu N
+/// assert!((LinearTyre::uncapped(&p).forces(&input).long + 8.33 * 4000.0).abs() < 1e-6);
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LinearTyre {
     /// Longitudinal slope Sl, N per N per unit slip (`tyre.slip_slope`).
@@ -25,6 +39,9 @@ pub struct LinearTyre {
     pub road_friction: f64,
     /// Regularisation speed v_eps, m/s (`tyre.regularisation_speed`).
     pub regularisation_speed: f64,
+    /// Whether the resultant is limited to mu N (true for `"linear"`, false
+    /// for `"linear_uncapped"`).
+    pub friction_cap: bool,
 }
 
 impl LinearTyre {
@@ -35,6 +52,16 @@ impl LinearTyre {
             cornering_stiffness: params.cornering_stiffness_per_wheel(),
             road_friction: params.tyre.road_friction,
             regularisation_speed: params.tyre.regularisation_speed,
+            friction_cap: true,
+        }
+    }
+
+    /// The paper's law with no friction limit (`tyre.model =
+    /// "linear_uncapped"`).
+    pub fn uncapped(params: &VehicleParams) -> Self {
+        LinearTyre {
+            friction_cap: false,
+            ..Self::new(params)
         }
     }
 }
@@ -54,7 +81,7 @@ impl TyreModel for LinearTyre {
         // friction circle (the forces per unit load are bounded by the slip
         // bound, so the squares cannot overflow).
         let squared = long * long + lat * lat;
-        if squared > self.road_friction * self.road_friction {
+        if self.friction_cap && squared > self.road_friction * self.road_friction {
             let scale = self.road_friction / squared.sqrt();
             long *= scale;
             lat *= scale;
@@ -66,6 +93,10 @@ impl TyreModel for LinearTyre {
     }
 
     fn name(&self) -> &'static str {
-        "linear"
+        if self.friction_cap {
+            "linear"
+        } else {
+            "linear_uncapped"
+        }
     }
 }

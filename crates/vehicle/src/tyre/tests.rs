@@ -399,3 +399,38 @@ fn all_models_agree_near_zero_slip() {
         assert!((f.lat - reference.lat).abs() < 1e-6 * reference.lat.abs());
     }
 }
+
+/// `"linear_uncapped"` is the paper's eqs. 2-5 literally: equal to the capped
+/// law inside the friction circle, and beyond it still Sl s N and
+/// -C_alpha alpha N / N0. With Sl = 8.33 and mu = 1 the capped law reaches
+/// mu N at slip 1/8.33 = 0.12.
+#[test]
+fn uncapped_linear_tyre_is_the_papers_law_beyond_the_friction_circle() {
+    let capped = tyre_model_from_params(&params_with(TyreModelKind::Linear, 1.0));
+    let uncapped = tyre_model_from_params(&params_with(TyreModelKind::LinearUncapped, 1.0));
+    assert_eq!(uncapped.name(), "linear_uncapped");
+    let n = 4000.0;
+    let at = |slip: f64, alpha: f64| TyreInput {
+        slip_velocity: slip * 20.0,
+        long_velocity: 20.0,
+        lat_velocity: alpha * 20.0,
+        normal_force: n,
+        nominal_load: n,
+    };
+    let sl = VehicleParams::default().tyre.slip_slope;
+    // Inside the circle both agree exactly.
+    for (s, a) in [(0.05, 0.0), (-0.1, 0.01), (0.0, 0.02)] {
+        assert_eq!(capped.forces(&at(s, a)), uncapped.forces(&at(s, a)));
+    }
+    // The cap binds at slip 1/Sl = 0.12 (the paper's slip limit).
+    let edge = 1.0 / sl;
+    assert!((edge - 0.12).abs() < 0.001);
+    let f = capped.forces(&at(-edge, 0.0)).long;
+    assert!((f + n).abs() < 1e-9, "{f}");
+    // Beyond it the capped force stays at mu N, the uncapped one grows.
+    for s in [0.2, 0.5, 1.0] {
+        assert!((capped.forces(&at(-s, 0.0)).long + n).abs() < 1e-9);
+        let f = uncapped.forces(&at(-s, 0.0)).long;
+        assert!((f + sl * s * n).abs() < 1e-9 * sl * n, "{s}: {f}");
+    }
+}
