@@ -540,10 +540,14 @@ impl Scenario {
     /// Reads, parses and validates a scenario file.
     pub fn from_file(path: &Path) -> Result<Self, ScenarioError> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Io {
-            file: file.clone(),
-            source,
-        })?;
+        // A regular file of at most 64 MiB: `/dev/zero` or a folder is
+        // refused instead of read until memory runs out.
+        let text =
+            bondsim_engine::source::read_text(path, bondsim_engine::source::DEFAULT_MAX_BYTES)
+                .map_err(|e| ScenarioError::Io {
+                    file: file.clone(),
+                    source: std::io::Error::other(e.reason()),
+                })?;
         let mut sc = Self::parse_str(&text, &file)?;
         sc.source = Some(path.to_path_buf());
         Ok(sc)
@@ -937,6 +941,15 @@ impl Scenario {
 /// SensorConfig` becomes `expected a table of keys`, `expected a sequence`
 /// `expected an array`, `expected a map` `expected a table`.
 fn plain_message(msg: &str) -> String {
+    // Each line of the parser's message (it quotes the offending line up to
+    // three times) cut to a readable length: a 15 MB value must not become
+    // 45 MB of stderr.
+    let msg: Vec<String> = msg
+        .lines()
+        .map(|l| bondsim_engine::source::short(l).into_owned())
+        .collect();
+    let msg = msg.join("\n");
+    let msg = msg.as_str();
     let mut out = String::with_capacity(msg.len());
     let mut rest = msg;
     while let Some(i) = rest.find("expected struct ") {

@@ -161,10 +161,16 @@ pub fn vehicle_params(scenario: &Scenario) -> Result<VehicleParams, RunSetupErro
             });
         };
         let path: PathBuf = scenario.resolve(&rel);
-        let text = std::fs::read_to_string(&path).map_err(|e| RunSetupError::Vehicle {
-            file: scenario_file.clone(),
-            message: format!("cannot read vehicle file {}: {e}", path.display()),
-        })?;
+        let text =
+            bondsim_engine::source::read_text(&path, bondsim_engine::source::DEFAULT_MAX_BYTES)
+                .map_err(|e| RunSetupError::Vehicle {
+                    file: scenario_file.clone(),
+                    message: format!(
+                        "cannot read vehicle file {}: {}",
+                        path.display(),
+                        e.reason()
+                    ),
+                })?;
         // Parse the file on its own first so its errors name it and its lines.
         VehicleParams::from_toml_str(&text, &path.display().to_string()).map_err(|e| {
             RunSetupError::Vehicle {

@@ -283,3 +283,37 @@ fn run_warnings_are_counted() {
     let w = vehicle_run(&scenario("duration = 0.5", "")).unwrap();
     assert!(w.is_empty(), "{w:?}");
 }
+
+/// Before: `/dev/zero` as a scenario or vehicle file was read until memory
+/// ran out.
+#[cfg(unix)]
+#[test]
+fn device_files_and_folders_are_refused() {
+    for path in ["/dev/zero", "/tmp"] {
+        let e = Scenario::from_file(std::path::Path::new(path))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains(path) && e.contains("not a regular file"), "{e}");
+        let e = bondsim_vehicle::params::VehicleParams::from_file(path)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains(path) && e.contains("not a regular file"), "{e}");
+    }
+    let text = scenario("duration = 0.1", "[vehicle]\nfile = \"/dev/zero\"\n");
+    let e = vehicle_run(&text).unwrap_err();
+    assert!(
+        e.contains("/dev/zero") && e.contains("not a regular file"),
+        "{e}"
+    );
+}
+
+/// Before: a 15 MB value was repeated into 45 MB of stderr.
+#[test]
+fn long_values_are_shortened_in_messages() {
+    let long = "x".repeat(15_000_000);
+    let e = error(&scenario(
+        "duration = 1",
+        &format!("[driver.steer]\nkind = \"{long}\"\n"),
+    ));
+    assert!(e.len() < 10_000, "{} bytes", e.len());
+}

@@ -106,12 +106,15 @@ impl VehicleParams {
     pub fn from_file(path: impl AsRef<Path>) -> Result<Self, ParamsError> {
         let path = path.as_ref();
         let origin = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|err| ParamsError {
-            origin: origin.clone(),
-            key: None,
-            line: None,
-            kind: ParamsErrorKind::Io(err),
-        })?;
+        // A regular file of at most 64 MiB (not `/dev/zero`, not a folder).
+        let text =
+            bondsim_engine::source::read_text(path, bondsim_engine::source::DEFAULT_MAX_BYTES)
+                .map_err(|err| ParamsError {
+                    origin: origin.clone(),
+                    key: None,
+                    line: None,
+                    kind: ParamsErrorKind::Io(std::io::Error::other(err.reason())),
+                })?;
         Self::from_toml_str(&text, &origin)
     }
 
