@@ -5,6 +5,7 @@
 //! |---|---|---|
 //! | `fmvss126` (alias `r140`) | [`fmvss126`] | ESC: slowly increasing steer for A, then sine with dwell from 1.5 A; yaw-rate ratios and lateral displacement |
 //! | `iso4138` | [`iso4138`] | steady-state circular driving, constant radius: steering-wheel angle, sideslip, roll against a_y; understeer gradient |
+//! | `iso7401` | [`iso7401`] | lateral transient response: step-steer times and overshoot; yaw-rate gain and phase from continuous sines |
 //!
 //! Every procedure runs the car once per [`Control`] variant (uncontrolled
 //! and with each of the paper's yaw controllers), and returns a
@@ -23,6 +24,7 @@
 pub mod bicycle;
 pub mod fmvss126;
 pub mod iso4138;
+pub mod iso7401;
 pub mod report;
 pub mod setup;
 
@@ -39,10 +41,12 @@ pub enum Procedure {
     },
     /// ISO 4138 steady-state circular driving, constant radius.
     Iso4138,
+    /// ISO 7401 lateral transient response.
+    Iso7401,
 }
 
 /// The names [`Procedure::from_name`] knows.
-pub const PROCEDURES: [&str; 3] = ["fmvss126", "r140", "iso4138"];
+pub const PROCEDURES: [&str; 4] = ["fmvss126", "r140", "iso4138", "iso7401"];
 
 impl Procedure {
     /// The procedure called `name` (case-insensitive).
@@ -51,6 +55,7 @@ impl Procedure {
             "fmvss126" | "fmvss-126" => Self::Fmvss126 { r140: false },
             "r140" | "unr140" | "un-r140" => Self::Fmvss126 { r140: true },
             "iso4138" | "iso-4138" => Self::Iso4138,
+            "iso7401" | "iso-7401" => Self::Iso7401,
             _ => {
                 return Err(SafetyError::UnknownProcedure {
                     name: name.to_string(),
@@ -66,6 +71,7 @@ impl Procedure {
             Self::Fmvss126 { r140: false } => "fmvss126",
             Self::Fmvss126 { r140: true } => "r140",
             Self::Iso4138 => "iso4138",
+            Self::Iso7401 => "iso7401",
         }
     }
 
@@ -74,6 +80,7 @@ impl Procedure {
         match self {
             Self::Fmvss126 { r140 } => fmvss126::run(setup, r140),
             Self::Iso4138 => iso4138::run(setup),
+            Self::Iso7401 => iso7401::run(setup),
         }
     }
 }

@@ -28,7 +28,7 @@ use crate::plot::{self, Chart, Series, case_color};
 /// Arguments of `bondsim test`.
 #[derive(Debug, Args)]
 pub struct TestArgs {
-    /// The procedure (fmvss126, r140, iso4138, iso7401, iso3888-1, iso3888-2) or a test file (TOML).
+    /// The procedure (fmvss126, r140, iso4138, iso7401) or a test file (TOML).
     pub procedure: String,
     /// Vehicle parameter file (same layout as vehicle/default.toml); default Table 1.
     #[arg(long, value_name = "PARAMS.toml")]

@@ -1,0 +1,346 @@
+//! ISO 7401 lateral transient response: step steer and frequency response
+//! (continuous sine), at constant speed.
+//!
+//! Speed [`SPEED`] = 80 km/h held by the speed hold (the usual test speed;
+//! not confirmed from the standard's text). **Step:** the hand wheel turns
+//! to the angle that gives [`STEP_AY`] = 4 m/s^2 in the steady state of the
+//! linear bicycle model (the usual level; not confirmed) in
+//! [`STEP_TRANSITION`] s (raised cosine, peak rate above 200 deg/s), held
+//! [`STEP_HOLD`] s. Times are measured from the instant the steering angle
+//! reaches 50 % of its final value: yaw-rate response time (first reach of
+//! 90 % of the steady state, the mean over the last second), peak response
+//! time, overshoot, lateral-acceleration response time. **Frequency
+//! response:** continuous sines at [`FREQUENCIES`] with the amplitude of
+//! half the step's; gain and phase of the yaw rate against the
+//! steering-wheel angle from least-squares sine fits over the last
+//! [`FIT_PERIODS`] periods, beside the linear bicycle model's. ISO 7401 sets
+//! no limits: the criteria "yaw-rate overshoot <= [`MAX_OVERSHOOT`]" and
+//! "yaw-rate response time <= [`MAX_RESPONSE_TIME`] s" are ours (a
+//! well-damped, prompt yaw response).
+
+use serde_json::{Map, Value, json};
+
+use bondsim_drive::driver::SteerProfile;
+use bondsim_drive::speed::LongitudinalParams;
+use bondsim_sim::metrics::signal::{first_crossing, step_response};
+use bondsim_sim::trace::Trace;
+
+use crate::bicycle::Bicycle;
+use crate::report::{Compare, Criterion, Figure, Marker, Report, Series, VariantReport, fmt};
+use crate::setup::{RunSpec, SafetyError, TestSetup, col};
+
+/// Test speed \[m/s\].
+pub const SPEED: f64 = 80.0 / 3.6;
+/// Steady-state lateral acceleration of the step \[m/s^2\].
+pub const STEP_AY: f64 = 4.0;
+/// Step transition \[s\].
+pub const STEP_TRANSITION: f64 = 0.15;
+/// Step start \[s\].
+pub const STEP_START: f64 = 1.0;
+/// Time held after the step \[s\].
+pub const STEP_HOLD: f64 = 5.0;
+/// Frequencies of the continuous sines \[Hz\].
+pub const FREQUENCIES: [f64; 8] = [0.2, 0.3, 0.5, 0.7, 1.0, 1.3, 1.6, 2.0];
+/// Periods fitted per sine.
+pub const FIT_PERIODS: f64 = 3.0;
+/// Our overshoot limit \[-\].
+pub const MAX_OVERSHOOT: f64 = 0.25;
+/// Our yaw-rate response-time limit \[s\] (a car that takes longer is
+/// sluggish or, near its critical speed, barely stable).
+pub const MAX_RESPONSE_TIME: f64 = 0.5;
+
+fn pedals() -> Option<LongitudinalParams> {
+    Some(LongitudinalParams::hold(SPEED))
+}
+
+fn step_amplitude(setup: &TestSetup) -> f64 {
+    let b = Bicycle::from_params(&setup.params);
+    (b.wheelbase() / (SPEED * SPEED) + b.understeer_gradient()) * STEP_AY / b.steering_ratio
+}
+
+/// Least-squares fit `y ~ a sin(w t) + b cos(w t) + c` over `t >= from`:
+/// (amplitude, phase \[rad\]).
+#[allow(clippy::needless_range_loop)] // a 3 x 3 normal-equation solve reads best indexed
+fn sine_fit(t: &[f64], y: &[f64], f: f64, from: f64) -> Option<(f64, f64)> {
+    let w = std::f64::consts::TAU * f;
+    let mut m = [[0.0f64; 3]; 3];
+    let mut r = [0.0f64; 3];
+    for (ti, yi) in t.iter().zip(y) {
+        if *ti < from {
+            continue;
+        }
+        let b = [(w * ti).sin(), (w * ti).cos(), 1.0];
+        for i in 0..3 {
+            for j in 0..3 {
+                m[i][j] += b[i] * b[j];
+            }
+            r[i] += b[i] * yi;
+        }
+    }
+    // Gaussian elimination, 3 x 3.
+    for i in 0..3 {
+        let p = m[i][i];
+        if p.abs() < 1e-12 {
+            return None;
+        }
+        for j in i + 1..3 {
+            let k = m[j][i] / p;
+            for c in i..3 {
+                m[j][c] -= k * m[i][c];
+            }
+            r[j] -= k * r[i];
+        }
+    }
+    let mut x = [0.0; 3];
+    for i in (0..3).rev() {
+        let s: f64 = (i + 1..3).map(|j| m[i][j] * x[j]).sum();
+        x[i] = (r[i] - s) / m[i][i];
+    }
+    Some((x[0].hypot(x[1]), x[1].atan2(x[0])))
+}
+
+/// Runs the procedure.
+pub fn run(setup: &TestSetup) -> Result<Report, SafetyError> {
+    let amp = step_amplitude(setup);
+    let bad = |e: String| SafetyError::Setting {
+        procedure: "iso7401",
+        key: "steer".into(),
+        expected: "a valid profile".into(),
+        found: e,
+    };
+    let mut jobs = Vec::new();
+    for &c in &setup.controls {
+        let step =
+            SteerProfile::step(amp, STEP_START, STEP_TRANSITION).map_err(|e| bad(e.to_string()))?;
+        let mut s = RunSpec::open_loop("step steer", STEP_START + STEP_HOLD, SPEED, step);
+        s.pedals = pedals();
+        s.interval = 0.002;
+        jobs.push((c, s));
+        for f in FREQUENCIES {
+            let p = SteerProfile::sine(0.5 * amp, f, 1.0).map_err(|e| bad(e.to_string()))?;
+            let mut s = RunSpec::open_loop(
+                format!("sine {f} Hz"),
+                1.0 + 3.0 + (FIT_PERIODS + 1.0) / f,
+                SPEED,
+                p,
+            );
+            s.pedals = pedals();
+            jobs.push((c, s));
+        }
+    }
+    let traces = setup.run_all(&jobs);
+    let bike = Bicycle::from_params(&setup.params);
+    let t50 = STEP_START + 0.5 * STEP_TRANSITION;
+    let mut variants = Vec::new();
+    let mut sections = Vec::new();
+    let mut fig_step = Figure {
+        file: "step_yaw_rate".into(),
+        title: "Step steer: yaw rate".into(),
+        x_label: "time [s]".into(),
+        y_label: "yaw rate [deg/s]".into(),
+        series: Vec::new(),
+        markers: Vec::new(),
+    };
+    let mut fig_gain = Figure {
+        file: "yaw_gain".into(),
+        title: "Yaw-rate / steering-wheel angle gain".into(),
+        x_label: "frequency [Hz]".into(),
+        y_label: "gain [1/s]".into(),
+        series: Vec::new(),
+        markers: Vec::new(),
+    };
+    let mut fig_phase = Figure {
+        file: "yaw_phase".into(),
+        title: "Yaw-rate / steering-wheel angle phase".into(),
+        x_label: "frequency [Hz]".into(),
+        y_label: "phase [deg]".into(),
+        series: Vec::new(),
+        markers: Vec::new(),
+    };
+    let per = 1 + FREQUENCIES.len();
+    let mut table = String::from(
+        "| control | yaw-rate response time [s] | peak response time [s] | overshoot [%] | a_y response time [s] | steady yaw rate [deg/s] | steady a_y [m/s^2] |\n|---|---:|---:|---:|---:|---:|---:|\n",
+    );
+    let mut fr_table = String::from(
+        "| control | frequency [Hz] | gain [1/s] | phase [deg] | bicycle gain [1/s] | bicycle phase [deg] |\n|---|---:|---:|---:|---:|---:|\n",
+    );
+    for (vi, &c) in setup.controls.iter().enumerate() {
+        let base = vi * per;
+        let step_tr: &Trace = match &traces[base] {
+            Ok(t) => t,
+            Err(e) => {
+                variants.push(VariantReport::not_run(c, e.to_string()));
+                continue;
+            }
+        };
+        let t = col(step_tr, "t");
+        let r = col(step_tr, "yaw_rate");
+        let ay = col(step_tr, "ay");
+        let Some(sr) = step_response(&t, &r, t50, 1.0) else {
+            variants.push(VariantReport::not_run(
+                c,
+                "the yaw rate does not reach 90 % of a steady state after the step",
+            ));
+            continue;
+        };
+        let ay_ss = bondsim_sim::metrics::signal::mean_from(&t, &ay, STEP_START + STEP_HOLD - 1.0)
+            .unwrap_or(0.0);
+        let ay_t90 = first_crossing(&t, &ay, 0.9 * ay_ss, t50).map(|x| x - t50);
+        fig_step.series.push(Series {
+            label: c.label().into(),
+            x: t.clone(),
+            y: r.iter().map(|v| v.to_degrees()).collect(),
+        });
+        fig_step.markers.push(Marker {
+            group: vi,
+            label: format!("90 % ({})", c.name()),
+            x: t50 + sr.response_time_90,
+            y: 0.9 * sr.steady_state.to_degrees(),
+        });
+        fig_step.markers.push(Marker {
+            group: vi,
+            label: format!("peak ({})", c.name()),
+            x: t50 + sr.peak_time,
+            y: sr.peak.to_degrees(),
+        });
+        table.push_str(&format!(
+            "| {} | {:.3} | {:.3} | {:.1} | {} | {:.2} | {:.2} |\n",
+            c.label(),
+            sr.response_time_90,
+            sr.peak_time,
+            100.0 * sr.overshoot,
+            ay_t90.map_or("n/a".into(), |v| format!("{v:.3}")),
+            sr.steady_state.to_degrees(),
+            ay_ss
+        ));
+        let mut fr = Vec::new();
+        let (mut fx, mut fg, mut fp) = (Vec::new(), Vec::new(), Vec::new());
+        for (k, f) in FREQUENCIES.iter().enumerate() {
+            let Ok(tr) = &traces[base + 1 + k] else {
+                continue;
+            };
+            let t = col(tr, "t");
+            let end = t.last().copied().unwrap_or(0.0);
+            let from = end - FIT_PERIODS / f;
+            let (Some((ai, pi)), Some((ao, po))) = (
+                sine_fit(&t, &col(tr, "handwheel_angle"), *f, from),
+                sine_fit(&t, &col(tr, "yaw_rate"), *f, from),
+            ) else {
+                continue;
+            };
+            let gain = ao / ai;
+            let mut phase = (po - pi).to_degrees();
+            while phase > 90.0 {
+                phase -= 360.0;
+            }
+            while phase < -270.0 {
+                phase += 360.0;
+            }
+            let (bg, bp) = bike.yaw_response(SPEED, *f);
+            fr_table.push_str(&format!(
+                "| {} | {f} | {:.3} | {:.1} | {:.3} | {:.1} |\n",
+                c.label(),
+                gain,
+                phase,
+                bg,
+                bp
+            ));
+            fr.push(json!({"frequency_hz": f, "gain_per_s": gain, "phase_deg": phase, "bicycle_gain_per_s": bg, "bicycle_phase_deg": bp}));
+            fx.push(*f);
+            fg.push(gain);
+            fp.push(phase);
+        }
+        fig_gain.series.push(Series {
+            label: c.label().into(),
+            x: fx.clone(),
+            y: fg,
+        });
+        fig_phase.series.push(Series {
+            label: c.label().into(),
+            x: fx,
+            y: fp,
+        });
+        let mut measured = Map::new();
+        measured.insert("speed_m_s".into(), json!(SPEED));
+        measured.insert("step_amplitude_deg".into(), json!(amp.to_degrees()));
+        measured.insert(
+            "yaw_rate_response_time_s".into(),
+            json!(sr.response_time_90),
+        );
+        measured.insert("yaw_rate_peak_response_time_s".into(), json!(sr.peak_time));
+        measured.insert("yaw_rate_overshoot".into(), json!(sr.overshoot));
+        measured.insert(
+            "steady_yaw_rate_deg_s".into(),
+            json!(sr.steady_state.to_degrees()),
+        );
+        measured.insert("lateral_acceleration_response_time_s".into(), json!(ay_t90));
+        measured.insert("steady_lateral_acceleration_m_s2".into(), json!(ay_ss));
+        measured.insert("frequency_response".into(), Value::Array(fr));
+        let criteria = vec![
+            Criterion::new(
+                "yaw_rate_overshoot",
+                sr.overshoot,
+                Compare::AtMost,
+                MAX_OVERSHOOT,
+                "-",
+            ),
+            Criterion::new(
+                "yaw_rate_response_time",
+                sr.response_time_90,
+                Compare::AtMost,
+                MAX_RESPONSE_TIME,
+                "s",
+            ),
+        ];
+        variants.push(VariantReport::new(c, measured, criteria));
+    }
+    let fb: Vec<f64> = (1..=40).map(|k| k as f64 * 0.05).collect();
+    fig_gain.series.push(Series {
+        label: "limit: linear bicycle model".into(),
+        x: fb.clone(),
+        y: fb.iter().map(|f| bike.yaw_response(SPEED, *f).0).collect(),
+    });
+    fig_phase.series.push(Series {
+        label: "limit: linear bicycle model".into(),
+        x: fb.clone(),
+        y: fb.iter().map(|f| bike.yaw_response(SPEED, *f).1).collect(),
+    });
+    sections.push(("Step steer".into(), table));
+    sections.push(("Frequency response (continuous sine)".into(), fr_table));
+    Ok(Report {
+        procedure: "iso7401".into(),
+        title: "ISO 7401 lateral transient response: step steer and frequency response".into(),
+        vehicle: setup.vehicle_label.clone(),
+        notes: vec![
+            format!(
+                "Speed {:.0} km/h held by the speed hold. Step: hand wheel to {} deg (the bicycle model's angle for {STEP_AY} m/s^2) in {STEP_TRANSITION} s from {STEP_START} s; times from the 50 % steering instant; steady state = mean over the last second.",
+                SPEED * 3.6,
+                fmt(amp.to_degrees())
+            ),
+            format!(
+                "Frequency response: continuous sines of half the step's amplitude at {:?} Hz, gain and phase by least-squares sine fits over the last {FIT_PERIODS} periods. ISO 7401 sets no limits; the criteria yaw-rate overshoot <= {:.0} % and yaw-rate response time <= {MAX_RESPONSE_TIME} s are ours.",
+                FREQUENCIES,
+                100.0 * MAX_OVERSHOOT
+            ),
+        ],
+        variants,
+        sections,
+        figures: vec![fig_step, fig_gain, fig_phase],
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sine_fit_recovers_amplitude_and_phase() {
+        let t: Vec<f64> = (0..2000).map(|k| k as f64 * 0.005).collect();
+        let y: Vec<f64> = t
+            .iter()
+            .map(|t| 0.3 + 2.0 * (std::f64::consts::TAU * 0.7 * t - 0.4).sin())
+            .collect();
+        let (a, p) = sine_fit(&t, &y, 0.7, 2.0).unwrap();
+        assert!((a - 2.0).abs() < 1e-9 && (p + 0.4).abs() < 1e-9, "{a} {p}");
+    }
+}
