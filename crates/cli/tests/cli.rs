@@ -98,10 +98,7 @@ fn equations_text_and_latex() {
     );
     let o = bondsim(&["model", "equations", &example("rlc.toml"), "--latex"]);
     let s = stdout(&o);
-    assert!(
-        s.starts_with("\\begin{align*}") && s.contains("\\dot{"),
-        "{s}"
-    );
+    assert!(s.contains("\\begin{align*}") && s.contains("\\dot{"), "{s}");
 }
 
 #[test]

@@ -48,6 +48,7 @@ pub mod format;
 mod graph;
 mod handles;
 mod jacobian;
+mod latex;
 mod law;
 mod linear_model;
 mod model;

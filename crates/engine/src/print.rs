@@ -3,6 +3,7 @@
 //! 0-junction handed to each bond) are substituted rather than printed.
 
 use crate::equations::{Def, Q};
+use crate::latex::{break_lines, escape, placeholder, substitute, text_to_latex};
 use crate::model::Model;
 use crate::program;
 
@@ -25,7 +26,7 @@ fn num(v: f64) -> String {
 
 fn latex_name(n: &str) -> String {
     // e[x.y] -> e_{\mathrm{x.y}}; d/dt handled separately.
-    let esc = |s: &str| s.replace('_', "\\_");
+    let esc = escape;
     if let Some(rest) = n.strip_prefix("e[").and_then(|r| r.strip_suffix(']')) {
         format!("e_{{\\mathrm{{{}}}}}", esc(rest))
     } else if let Some(rest) = n.strip_prefix("f[").and_then(|r| r.strip_suffix(']')) {
@@ -119,7 +120,13 @@ impl Printer<'_> {
             Def::Storage { law, arg, k, .. } => {
                 let a = self.show(*arg);
                 let s = if self.style == Style::Latex {
-                    law.latex(&a)
+                    let p = placeholder(0);
+                    let (t, l) = (law.text(&p), law.latex(&p));
+                    if l != t {
+                        law.latex(&a)
+                    } else {
+                        substitute(&text_to_latex(&t), &[a])
+                    }
                 } else {
                     law.text(&a)
                 };
@@ -136,7 +143,16 @@ impl Printer<'_> {
                 let a = scaled(*arg_k, self.show(*arg));
                 let m: Vec<String> = mods.iter().map(|q| self.show(*q)).collect();
                 let s = if self.style == Style::Latex {
-                    law.latex(&a, &m)
+                    let pa = placeholder(0);
+                    let pm: Vec<String> = (1..=m.len()).map(placeholder).collect();
+                    let (t, l) = (law.text(&pa, &pm), law.latex(&pa, &pm));
+                    if l != t {
+                        law.latex(&a, &m)
+                    } else {
+                        let mut all = vec![a];
+                        all.extend(m);
+                        substitute(&text_to_latex(&t), &all)
+                    }
                 } else {
                     law.text(&a, &m)
                 };
@@ -155,7 +171,18 @@ impl Printer<'_> {
                     .collect();
                 let m: Vec<String> = mods.iter().map(|q| self.show(*q)).collect();
                 let forms = if self.style == Style::Latex {
-                    law.latex(&fl, &m)
+                    let pf: Vec<String> = (0..fl.len()).map(placeholder).collect();
+                    let pm: Vec<String> = (fl.len()..fl.len() + m.len()).map(placeholder).collect();
+                    let (t, l) = (law.text(&pf, &pm), law.latex(&pf, &pm));
+                    if l != t {
+                        law.latex(&fl, &m)
+                    } else {
+                        let mut all = fl.clone();
+                        all.extend(m);
+                        t.iter()
+                            .map(|f| substitute(&text_to_latex(f), &all))
+                            .collect()
+                    }
                 } else {
                     law.text(&fl, &m)
                 };
@@ -163,12 +190,25 @@ impl Printer<'_> {
             }
             Def::Component { f, args, index } => {
                 let m: Vec<String> = args.iter().map(|q| self.show(*q)).collect();
-                f.text(&m).get(*index).cloned().unwrap_or_default()
+                if self.style == Style::Latex {
+                    // Vector functions print as text only.
+                    let pa: Vec<String> = (0..m.len()).map(placeholder).collect();
+                    let t = f.text(&pa).get(*index).cloned().unwrap_or_default();
+                    substitute(&text_to_latex(&t), &m)
+                } else {
+                    f.text(&m).get(*index).cloned().unwrap_or_default()
+                }
             }
             Def::Func { f, args } => {
                 let m: Vec<String> = args.iter().map(|q| self.show(*q)).collect();
                 if self.style == Style::Latex {
-                    f.latex(&m)
+                    let pa: Vec<String> = (0..m.len()).map(placeholder).collect();
+                    let (t, l) = (f.text(&pa), f.latex(&pa));
+                    if l != t {
+                        f.latex(&m)
+                    } else {
+                        substitute(&text_to_latex(&t), &m)
+                    }
                 } else {
                     f.text(&m)
                 }
@@ -245,13 +285,26 @@ impl Model {
         s
     }
 
-    /// The derived equations as a LaTeX `align*` environment.
+    /// The derived equations as a LaTeX `align*` environment (amsmath),
+    /// inside a group with `\allowdisplaybreaks` so a long system breaks
+    /// across pages; right-hand sides longer than about 160 characters of
+    /// source are broken at top-level signs onto continuation lines. Law
+    /// objects that print only text are converted (`\cos`, `\left(`,
+    /// `\cdot`, escaped specials), so the result compiles with
+    /// `\usepackage{amsmath}`.
     pub fn equations_latex(&self) -> String {
-        let mut s = String::from("\\begin{align*}\n");
+        let mut s = String::from(
+            "% bondsim model equations --latex: needs \\usepackage{amsmath}\n{\\allowdisplaybreaks\n\\begin{align*}\n",
+        );
         for (l, r) in self.print(Style::Latex) {
-            s.push_str(&format!("{l} &= {r} \\\\\n"));
+            let lines = break_lines(&r, 160);
+            s.push_str(&format!("{l} &= {}", lines[0]));
+            for more in &lines[1..] {
+                s.push_str(&format!(" \\\\\n  &\\quad {more}"));
+            }
+            s.push_str(" \\\\\n");
         }
-        s.push_str("\\end{align*}\n");
+        s.push_str("\\end{align*}\n}\n");
         s
     }
 }

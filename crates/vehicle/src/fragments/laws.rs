@@ -83,6 +83,19 @@ impl RFieldFn for TyreFieldLaw {
             format!("-F_C[{name}]({args})"),
         ]
     }
+    fn latex(&self, f: &[String], m: &[String]) -> Vec<String> {
+        // The forces as functions of the slip velocities, the contact
+        // speed and the normal force (the law and N0 are parameters,
+        // documented in docs/vehicle-model.md).
+        let args = format!(
+            "\\left(v_s = -{},\\ v_t = {};\\ v_l = {},\\ N = {}\\right)",
+            f[0], f[1], m[0], m[1]
+        );
+        vec![
+            format!("-F_{{\\mathrm{{L}}}}{args}"),
+            format!("-F_{{\\mathrm{{C}}}}{args}"),
+        ]
+    }
 }
 
 /// Brake disc friction: a regularised Coulomb law modulated by the pad
