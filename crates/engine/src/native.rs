@@ -259,6 +259,10 @@ impl Program {
             match *op {
                 Op::Lin { dst, start, len, c } => {
                     let terms = &self.lin[start as usize..(start + len) as usize];
+                    if inline && c.to_bits() != (-0.0f64).to_bits() {
+                        let _ = writeln!(s, "    let {} = {};", r(dst), inline_lin(terms, c));
+                        continue;
+                    }
                     // The interpreter's order: four partial sums over chunks
                     // of four, the remainder into the first partial sums.
                     let mut acc = [
@@ -284,19 +288,16 @@ impl Program {
                     );
                 }
                 Op::Mul { dst, a, b, k } => {
-                    let _ = writeln!(s, "    let {} = {} * {} * {};", r(dst), f(k), r(a), r(b));
+                    let ka = scaled(inline, k, &r(a), &f);
+                    let _ = writeln!(s, "    let {} = {ka} * {};", r(dst), r(b));
                 }
                 Op::Div { dst, a, b, k } => {
-                    let _ = writeln!(s, "    let {} = {} * {} / {};", r(dst), f(k), r(a), r(b));
+                    let ka = scaled(inline, k, &r(a), &f);
+                    let _ = writeln!(s, "    let {} = {ka} / {};", r(dst), r(b));
                 }
                 Op::Storage { dst, law, x, k } => {
-                    let _ = writeln!(
-                        s,
-                        "    let {} = {} * laws.storage[{law}].output({});",
-                        r(dst),
-                        f(k),
-                        r(x)
-                    );
+                    let call = format!("laws.storage[{law}].output({})", r(x));
+                    let _ = writeln!(s, "    let {} = {};", r(dst), scaled(inline, k, &call, &f));
                 }
                 Op::Resistor {
                     dst,
@@ -309,15 +310,18 @@ impl Program {
                     conductance,
                 } => {
                     let method = if conductance { "flow" } else { "effort" };
-                    let _ = writeln!(
-                        s,
-                        "    let {} = {} * laws.resistors[{law}].{method}({} * {}, &[{}]);",
-                        r(dst),
-                        f(out_k),
-                        f(arg_k),
-                        r(arg),
+                    // Constants in the interpreter's order: out_k, then arg_k.
+                    let out = if inline { None } else { Some(f(out_k)) };
+                    let argument = scaled(inline, arg_k, &r(arg), &f);
+                    let call = format!(
+                        "laws.resistors[{law}].{method}({argument}, &[{}])",
                         args(start, len)
                     );
+                    let text = match out {
+                        Some(o) => format!("{o} * {call}"),
+                        None => scaled(true, out_k, &call, &f),
+                    };
+                    let _ = writeln!(s, "    let {} = {text};", r(dst));
                 }
                 Op::Field {
                     dst,
@@ -370,9 +374,66 @@ impl Program {
             }
         }
         for (i, (reg, k)) in self.roots.iter().enumerate() {
-            let _ = writeln!(s, "    out[{i}] = {} * {};", f(*k), r(*reg));
+            let _ = writeln!(s, "    out[{i}] = {};", scaled(inline, *k, &r(*reg), &f));
         }
         s
+    }
+}
+
+/// `k * x` as source: with constants inlined, a factor 1.0 is dropped and
+/// -1.0 becomes a negation, both exact in IEEE arithmetic (including zeros,
+/// infinities and NaN); otherwise the constant is written by `f`.
+fn scaled(inline: bool, k: f64, x: &str, f: &dyn Fn(f64) -> String) -> String {
+    if inline && k == 1.0 {
+        x.to_string()
+    } else if inline && k == -1.0 {
+        format!("(-{x})")
+    } else {
+        format!("{} * {x}", f(k))
+    }
+}
+
+/// A linear combination `c + sum k_i r_i` with its constants inlined, in
+/// the interpreter's order (four partial sums over chunks of four, the
+/// remainder into the first partial sums), without the work on zeros and
+/// unit coefficients:
+///
+/// * a partial sum starts at its first term instead of `0.0 + term`, and
+///   empty partial sums are left out. `0.0 + y` equals `y` except that
+///   `y = -0.0` gives `+0.0`, and a sum of terms that differ only in the
+///   sign of a zero differs at most in the sign of a zero result, so the
+///   partial sums combined can differ from the interpreter's only in the
+///   sign of a zero; the constant `c` is still added last (also when it is
+///   `+0.0`, not when it is `-0.0`, where this is not used), which makes
+///   that zero `+0.0` or gives `c` itself either way;
+/// * `k * r` with `k = 1` is `r`, with `k = -1` a subtraction (`a + (-1 r)`
+///   is `a - r` exactly).
+///
+/// The result is bit-identical to the interpreter's; the vehicle's tests
+/// compare them at random states.
+fn inline_lin(terms: &[(u32, f64)], c: f64) -> String {
+    let mut acc: [Option<String>; 4] = [None, None, None, None];
+    let full = terms.len() / 4 * 4;
+    for (i, (src, k)) in terms.iter().enumerate() {
+        let lane = if i < full { i % 4 } else { i - full };
+        let x = format!("r{src}");
+        let k = *k;
+        acc[lane] = Some(match acc[lane].take() {
+            None => scaled(true, k, &x, &|v| format!("{v:?}_f64")),
+            Some(a) if k == -1.0 => format!("({a} - {x})"),
+            Some(a) if k == 1.0 => format!("({a} + {x})"),
+            Some(a) => format!("({a} + {k:?}_f64 * {x})"),
+        });
+    }
+    let pair = |a: Option<String>, b: Option<String>| match (a, b) {
+        (Some(a), Some(b)) => Some(format!("({a} + {b})")),
+        (a, None) => a,
+        (None, b) => b,
+    };
+    let [a0, a1, a2, a3] = acc;
+    match pair(pair(a0, a1), pair(a2, a3)) {
+        Some(sum) => format!("{c:?}_f64 + {sum}"),
+        None => format!("{c:?}_f64 + 0.0_f64"),
     }
 }
 
@@ -478,5 +539,113 @@ impl Model {
     /// True if a generated derivative function is attached.
     pub fn has_native(&self) -> bool {
         self.native.is_some_and(|n| n.derivatives.is_some())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    //! The arithmetic `inline_lin` relies on, checked numerically: the
+    //! interpreter's linear combination and the simplified one the
+    //! generated code evaluates give the same bits (NaN: both NaN) for
+    //! terms that include zeros of both signs, unit coefficients and
+    //! infinities.
+    use proptest::prelude::*;
+
+    /// As `Program::eval` does it.
+    fn interpreter(terms: &[(f64, f64)], c: f64) -> f64 {
+        let mut acc = [0.0f64; 4];
+        let mut chunks = terms.chunks_exact(4);
+        for ch in &mut chunks {
+            for l in 0..4 {
+                acc[l] += ch[l].0 * ch[l].1;
+            }
+        }
+        for (i, (k, x)) in chunks.remainder().iter().enumerate() {
+            acc[i] += k * x;
+        }
+        c + ((acc[0] + acc[1]) + (acc[2] + acc[3]))
+    }
+
+    /// As the source written by `inline_lin` evaluates.
+    fn generated(terms: &[(f64, f64)], c: f64) -> f64 {
+        let mut acc: [Option<f64>; 4] = [None; 4];
+        let full = terms.len() / 4 * 4;
+        for (i, &(k, x)) in terms.iter().enumerate() {
+            let lane = if i < full { i % 4 } else { i - full };
+            acc[lane] = Some(match acc[lane] {
+                None if k == 1.0 => x,
+                None if k == -1.0 => -x,
+                None => k * x,
+                Some(a) if k == -1.0 => a - x,
+                Some(a) if k == 1.0 => a + x,
+                Some(a) => a + k * x,
+            });
+        }
+        let pair = |a: Option<f64>, b: Option<f64>| match (a, b) {
+            (Some(a), Some(b)) => Some(a + b),
+            (a, None) => a,
+            (None, b) => b,
+        };
+        match pair(pair(acc[0], acc[1]), pair(acc[2], acc[3])) {
+            Some(s) => c + s,
+            None => c + 0.0,
+        }
+    }
+
+    fn value() -> impl Strategy<Value = f64> {
+        prop_oneof![
+            Just(0.0),
+            Just(-0.0),
+            Just(1.0),
+            Just(-1.0),
+            Just(f64::INFINITY),
+            Just(f64::NEG_INFINITY),
+            -1e3..1e3f64,
+        ]
+    }
+
+    fn coefficient() -> impl Strategy<Value = f64> {
+        prop_oneof![
+            Just(1.0),
+            Just(-1.0),
+            Just(0.5),
+            Just(-2.0),
+            Just(0.0),
+            -10.0..10.0f64
+        ]
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(4000))]
+        #[test]
+        fn simplified_linear_combinations_are_bit_identical(
+            terms in prop::collection::vec((coefficient(), value()), 0..11),
+            c in prop_oneof![Just(0.0), Just(1.5), Just(-2.0)],
+        ) {
+            let (a, b) = (interpreter(&terms, c), generated(&terms, c));
+            prop_assert!(a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan()), "{a} vs {b}");
+        }
+
+        #[test]
+        fn unit_factors_are_exact(x in value(), y in value()) {
+            let (one, minus_one) = (std::hint::black_box(1.0), std::hint::black_box(-1.0));
+            for (a, b) in [
+                (one * x * y, x * y),
+                (minus_one * x * y, (-x) * y),
+                (one * x / y, x / y),
+                (minus_one * x / y, (-x) / y),
+            ] {
+                prop_assert!(a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan()));
+            }
+        }
+    }
+
+    #[test]
+    fn a_negative_zero_constant_keeps_the_interpreters_form() {
+        // -0.0 + s is s (also for s = -0.0), unlike +0.0 + s: with c = -0.0
+        // the sign of a zero sum would show, so inline_lin is not used.
+        let terms = [(-1.0, 0.0)];
+        assert_eq!(interpreter(&terms, -0.0).to_bits(), 0.0f64.to_bits());
+        assert_eq!((-0.0f64 + -0.0f64).to_bits(), (-0.0f64).to_bits());
     }
 }
