@@ -363,7 +363,9 @@ impl Road {
             ));
         }
         let ds = params.grid_spacing;
-        let n_pts = ((end - start) / ds).ceil() as usize + 2;
+        // Saturating: a huge road (a fuzzed speed of 1e300 m/s) is refused
+        // below instead of overflowing.
+        let n_pts = (((end - start) / ds).ceil() as usize).saturating_add(2);
         if n_pts > 50_000_000 {
             return Err(ParamError::new(
                 "grid_spacing",

@@ -85,7 +85,9 @@ impl VehicleParams {
             origin: origin.to_string(),
             key: None,
             line: err.span().map(|span| source::line_of(text, span.start)),
-            kind: ParamsErrorKind::Syntax(err.message().to_string()),
+            kind: ParamsErrorKind::Syntax(
+                bondsim_engine::source::short(err.message()).into_owned(),
+            ),
         })?;
         let table = document.get_ref();
         let params: VehicleParams =
@@ -253,7 +255,8 @@ fn deserialise_error(
     table: &DeTable<'_>,
     origin: &str,
 ) -> ParamsError {
-    let message = err.message().to_string();
+    // A quoted 10 000-character value is cut for the message.
+    let message = bondsim_engine::source::short(err.message()).into_owned();
     let span = err.span();
     let key = span.as_ref().and_then(|span| source::key_at(table, span));
     let line = span.as_ref().map(|span| source::line_of(text, span.start));
