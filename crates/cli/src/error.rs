@@ -45,6 +45,10 @@ pub enum CliError {
     /// differentiable at the operating point, or an output file.
     #[error(transparent)]
     Linearize(#[from] crate::commands::linearize::LinearizeCommandError),
+    /// An FMU could not be exported (the message names the file or the
+    /// model's problem).
+    #[error(transparent)]
+    Fmu(#[from] bondsim_fmu::FmuError),
     /// Encoding JSON failed.
     #[error("cannot encode the JSON output: {0}")]
     Json(#[from] serde_json::Error),

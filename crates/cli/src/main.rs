@@ -18,6 +18,7 @@
 //! bondsim sweep SWEEP.toml --out DIR [--jobs N] [--shard K/N] [--resume] [--force] [--traces]
 //! bondsim sweep merge DIR... --out DIR      join the shards of a sweep
 //! bondsim test PROCEDURE [--vehicle P.toml] [--control none,steer,brake] [--out DIR]
+//! bondsim fmu export [FILE.toml | --vehicle PARAMS.toml] --out NAME.fmu [--kind cs|me|both]
 //! ```
 //!
 //! Errors are printed to stderr as `error: FILE:LINE:COLUMN: ITEM: WHAT`
@@ -63,6 +64,9 @@ enum Command {
     Sweep(commands::sweep::SweepArgs),
     /// Run a standard vehicle-safety test (fmvss126, r140, ...): report.md, report.json, figures.
     Test(commands::test::TestArgs),
+    /// Export FMI 2.0 FMUs (Model Exchange and Co-Simulation).
+    #[command(subcommand)]
+    Fmu(commands::fmu::FmuCommand),
 }
 
 fn run(cli: Cli, out: &mut dyn Write) -> Result<(), CliError> {
@@ -73,6 +77,7 @@ fn run(cli: Cli, out: &mut dyn Write) -> Result<(), CliError> {
         Command::Demo(args) => commands::demo::run(args, out),
         Command::Sweep(args) => commands::sweep::run(args, out),
         Command::Test(args) => commands::test::run(args, out),
+        Command::Fmu(cmd) => commands::fmu::run(cmd, out),
     }
 }
 

@@ -1,0 +1,46 @@
+"""Shared fixtures: where the harness (crates/cli/tests/interop.rs) put the
+exported FMUs and the reference traces. Run by `cargo test --workspace`;
+running pytest by hand needs the same environment variables."""
+
+import csv
+import os
+import pathlib
+
+import numpy as np
+import pytest
+
+
+def _env_path(name):
+    value = os.environ.get(name)
+    if not value:
+        pytest.fail(f"{name} is not set: run these tests through `cargo test -p bondsim-cli --test interop`")
+    return pathlib.Path(value)
+
+
+@pytest.fixture(scope="session")
+def fmus():
+    """Folder with rlc.fmu, quarter_car.fmu, vehicle.fmu (all both kinds)."""
+    return _env_path("BONDSIM_FMUS")
+
+
+@pytest.fixture(scope="session")
+def root():
+    """The repository root."""
+    return _env_path("BONDSIM_ROOT")
+
+
+@pytest.fixture(scope="session")
+def steer_trace():
+    """`bondsim run crates/python/tests/data/fmu_steer.toml`'s trace as
+    {column: array}."""
+    path = _env_path("BONDSIM_STEER_TRACE")
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    header, data = rows[0], np.array(rows[1:], dtype=float)
+    return {name: data[:, i] for i, name in enumerate(header)}
+
+
+def relative_error(a, b):
+    """max |a - b| / max |b|."""
+    a, b = np.asarray(a), np.asarray(b)
+    return float(np.max(np.abs(a - b)) / np.max(np.abs(b)))

@@ -1,0 +1,57 @@
+"""The vehicle FMU driven through fmpy with the demo's steer input
+reproduces `bondsim run`'s yaw rate: co-simulation (RK4, 1 ms) to 1e-6,
+model exchange under fmpy's CVODE to 1e-4."""
+
+import numpy as np
+from fmpy import extract, read_model_description, simulate_fmu
+from fmpy.fmi2 import FMU2Slave
+
+from conftest import relative_error
+
+# data/fmu_steer.toml: 45 deg at the hand wheel over 1 s from t = 0.5 s.
+RATE = np.radians(45.0) / 1.0
+START, END, H, T_END = 0.5, 1.5, 1e-3, 10.0
+
+
+def handwheel_rate(t):
+    return RATE if START <= t < END else 0.0
+
+
+def test_cosimulation_reproduces_bondsim_run(fmus, steer_trace):
+    path = str(fmus / "vehicle.fmu")
+    md = read_model_description(path)
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(path),
+                    modelIdentifier=md.coSimulation.modelIdentifier, instanceName="car")
+    fmu.instantiate()
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    fmu.exitInitializationMode()
+    every = int(round(0.01 / H))
+    yaw = [fmu.getReal([vr["yaw_rate"]])[0]]
+    n = int(round(T_END / H))
+    for k in range(n):
+        # The tick times as the runner computes them (k * step).
+        t = k * H
+        fmu.setReal([vr["handwheel_rate"]], [handwheel_rate(t)])
+        fmu.doStep(t, H)
+        if (k + 1) % every == 0:
+            yaw.append(fmu.getReal([vr["yaw_rate"]])[0])
+    fmu.terminate()
+    fmu.freeInstance()
+    ref = steer_trace["yaw_rate"]
+    assert len(yaw) == len(ref)
+    assert max(ref) > 0.1  # the manoeuvre turns the car
+    assert relative_error(yaw, ref) < 1e-6
+
+
+def test_model_exchange_under_cvode_matches_to_1e_4(fmus, steer_trace):
+    t = np.array([0.0, START, START, END, END, T_END])
+    u = np.array([0.0, 0.0, RATE, RATE, 0.0, 0.0])
+    signal = np.array(list(zip(t, u)), dtype=[("time", np.float64), ("handwheel_rate", np.float64)])
+    r = simulate_fmu(str(fmus / "vehicle.fmu"), fmi_type="ModelExchange", solver="CVode",
+                     relative_tolerance=1e-8, stop_time=T_END, output_interval=0.01,
+                     input=signal, output=["yaw_rate"])
+    ref_t, ref = steer_trace["t"], steer_trace["yaw_rate"]
+    yaw = np.interp(ref_t, r["time"], r["yaw_rate"])
+    assert relative_error(yaw, ref) < 1e-4
