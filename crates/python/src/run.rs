@@ -58,8 +58,7 @@ pub fn run<'py>(
             let mut sim = simulation_from_scenario(&scenario).map_err(|e| e.to_string())?;
             return sim.run(|_| {}).map_err(|e| e.to_string());
         }
-        let params =
-            vehicle_params(&scenario).map_err(|e| e.to_string())?;
+        let params = vehicle_params(&scenario).map_err(|e| e.to_string())?;
         let plant =
             VehiclePlant::new(bondsim_vehicle::Vehicle::new(params).map_err(|e| e.to_string())?);
         let mut parts = scenario

@@ -130,3 +130,10 @@ def test_batch_runs_release_the_gil_and_match_single_runs(root):
     for p, tr in zip(paths, batch):
         single = bondsim.run(p)
         assert all(np.array_equal(tr[k], single[k]) for k in single)
+
+
+def test_run_equals_the_cli_trace(root, steer_trace):
+    tr = bondsim.run(root / "crates" / "python" / "tests" / "data" / "fmu_steer.toml")
+    assert list(tr) == list(steer_trace)
+    for k in tr:
+        np.testing.assert_array_equal(tr[k], steer_trace[k], err_msg=k)
