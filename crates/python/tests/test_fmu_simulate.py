@@ -62,7 +62,7 @@ def road(t):
     return np.array([0.1 if 0.2 <= t < 0.3 else (-0.1 if 0.3 <= t < 0.4 else 0.0)])
 
 
-def test_quarter_car_matches_bondsims_own_trace(fmus, root):
+def test_quarter_car_matches_bondsims_own_trace(fmus, root, tmp_path):
     model = bondsim.Model.from_file(root / "examples" / "quarter_car.toml")
     h, t_end = 1e-3, 1.0
     xs = rk4(model, model.initial_state(), road, t_end, h)
@@ -72,7 +72,7 @@ def test_quarter_car_matches_bondsims_own_trace(fmus, root):
     path = str(fmus / "quarter_car.fmu")
     md = read_model_description(path)
     vr = {v.name: v.valueReference for v in md.modelVariables}
-    fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(path),
+    fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(path, unzipdir=str(tmp_path / "qc")),
                     modelIdentifier=md.coSimulation.modelIdentifier, instanceName="qc")
     fmu.instantiate()
     fmu.setupExperiment(startTime=0.0)
@@ -99,17 +99,17 @@ def test_quarter_car_simulate_fmu_runs_both_kinds(fmus):
         assert abs(r["suspension_force"][-1] - 300 * 9.81) < 0.05 * 300 * 9.81
 
 
-def slave(fmus, name="rlc"):
+def slave(fmus, tmp_path, name="rlc"):
     path = str(fmus / f"{name}.fmu")
     md = read_model_description(path)
-    fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(path),
+    fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(path, unzipdir=str(tmp_path / name)),
                     modelIdentifier=md.coSimulation.modelIdentifier, instanceName="bad")
     fmu.instantiate()
     return fmu, {v.name: v.valueReference for v in md.modelVariables}
 
 
-def test_bad_calls_are_errors_not_crashes(fmus):
-    fmu, vr = slave(fmus, "quarter_car")
+def test_bad_calls_are_errors_not_crashes(fmus, tmp_path):
+    fmu, vr = slave(fmus, tmp_path, "quarter_car")
     with pytest.raises(FMICallException):
         fmu.doStep(0.0, 1e-3)  # before initialization
     fmu.reset()

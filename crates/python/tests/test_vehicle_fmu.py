@@ -17,11 +17,11 @@ def handwheel_rate(t):
     return RATE if START <= t < END else 0.0
 
 
-def test_cosimulation_reproduces_bondsim_run(fmus, steer_trace):
+def test_cosimulation_reproduces_bondsim_run(fmus, steer_trace, tmp_path):
     path = str(fmus / "vehicle.fmu")
     md = read_model_description(path)
     vr = {v.name: v.valueReference for v in md.modelVariables}
-    fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(path),
+    fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(path, unzipdir=str(tmp_path / "car")),
                     modelIdentifier=md.coSimulation.modelIdentifier, instanceName="car")
     fmu.instantiate()
     fmu.setupExperiment(startTime=0.0)
