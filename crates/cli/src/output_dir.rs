@@ -1,7 +1,7 @@
 //! Output folders that cannot be half-written.
 //!
-//! Every command that writes a folder of results (`run`, `demo`, and the
-//! commands built on them) goes through [`OutputDir`]:
+//! Every command that writes a folder of results (`run`, `demo`,
+//! `simulate`, `test`, `model linearize`) goes through [`OutputDir`]:
 //!
 //! 1. [`OutputDir::prepare`] checks the target **before any simulation**:
 //!    it must be a folder (or not exist), be empty unless `--force`, and be
@@ -24,6 +24,12 @@
 //! not write, those are left in place (bondsim never deletes what it did
 //! not write) and are listed in the new manifest under `not_from_this_run`;
 //! the earlier run's own files that this run did not rewrite are removed.
+//!
+//! `bondsim sweep` writes its folder in place instead (its rows must survive
+//! a killed process for `--resume`): it checks the folder with
+//! [`OutputDir::probe`] before the first run, and [`finish_in_place`] removes
+//! the files an earlier run listed that the sweep did not write and lists the
+//! sweep's files in its manifest.
 
 use std::fs::File;
 use std::io::{BufWriter, Write};
@@ -165,7 +171,61 @@ impl OutputDir {
         std::fs::write(&probe, b"bondsim")
             .and_then(|()| std::fs::remove_file(&probe))
             .map_err(|e| unusable(format!("cannot write: {}", io_message(&e))))?;
+        if target.is_dir() {
+            // An existing folder is swapped out or written into at commit:
+            // it must take files too, or the run would fail only after
+            // simulating.
+            probe_in(target).map_err(|e| unusable(format!("cannot write: {}", io_message(&e))))?;
+        }
         Ok(out)
+    }
+
+    /// Checks, before any work, that results can be written at `target` in
+    /// place (as `bondsim sweep` writes them, row by row, so that an
+    /// interrupted sweep can be resumed): `target` is a folder or does not
+    /// exist, and a file can be created in it or, when it does not exist,
+    /// in its nearest existing ancestor. Nothing is left behind.
+    pub fn probe(target: &Path) -> Result<(), OutputError> {
+        let dir = target.display().to_string();
+        let unusable = |message: String| OutputError::Unusable {
+            dir: dir.clone(),
+            message,
+        };
+        let mut at = target;
+        loop {
+            match std::fs::metadata(at) {
+                Ok(m) if m.is_dir() => break,
+                Ok(_) if at == target => {
+                    return Err(unusable("exists and is not a folder".into()));
+                }
+                Ok(_) => {
+                    return Err(unusable(format!(
+                        "cannot create it: {} is not a folder",
+                        at.display()
+                    )));
+                }
+                Err(e)
+                    if matches!(
+                        e.kind(),
+                        std::io::ErrorKind::NotFound | std::io::ErrorKind::NotADirectory
+                    ) =>
+                {
+                    at = match at.parent() {
+                        Some(p) if !p.as_os_str().is_empty() => p,
+                        _ => Path::new("."),
+                    };
+                }
+                Err(e) => return Err(unusable(format!("cannot read: {}", io_message(&e)))),
+            }
+        }
+        probe_in(at).map_err(|e| {
+            let place = if at == target {
+                String::new()
+            } else {
+                format!(" in {}", at.display())
+            };
+            unusable(format!("cannot write{place}: {}", io_message(&e)))
+        })
     }
 
     fn check_name(name: &str) -> Result<(), OutputError> {
@@ -324,7 +384,7 @@ impl OutputDir {
             }
             for n in &old.listed {
                 if !names.contains(n) {
-                    let _ = std::fs::remove_file(self.target.join(n));
+                    let _ = remove_listed(&self.target, n);
                 }
             }
             let _ = std::fs::remove_dir_all(&self.staging);
@@ -344,21 +404,166 @@ impl Drop for OutputDir {
     }
 }
 
-/// What an existing target holds: every entry, and the files its manifest
-/// says bondsim wrote.
+/// Creates and removes a probe file in the folder `dir`.
+fn probe_in(dir: &Path) -> std::io::Result<()> {
+    let probe = dir.join(format!(".bondsim-probe-{}", std::process::id()));
+    std::fs::write(&probe, b"bondsim")?;
+    std::fs::remove_file(&probe)
+}
+
+/// Whether `name` is a path bondsim may have written inside an output
+/// folder: relative, plain components (`figures/hist.png`), none hidden.
+fn is_listed_path(name: &str) -> bool {
+    let p = Path::new(name);
+    !name.is_empty()
+        && name != MANIFEST
+        && p.components().all(|c| match c {
+            std::path::Component::Normal(s) => !s.to_string_lossy().starts_with('.'),
+            _ => false,
+        })
+}
+
+/// The files the manifest of the bondsim run in `target` says it wrote
+/// (none if there is no readable manifest); paths relative to `target`.
+pub fn previous_files(target: &Path) -> Vec<String> {
+    previous_run(target).listed
+}
+
+/// Every file below `dir` (recursively; symbolic links not followed) with
+/// its size, as paths relative to `dir` with `/` separators, sorted.
+pub fn list_files(dir: &Path) -> Vec<(String, u64)> {
+    entries(dir)
+        .into_iter()
+        .filter_map(|(n, size)| size.map(|s| (n, s)))
+        .collect()
+}
+
+/// Every file below `dir` with `Some(size)`, and every empty folder with
+/// `None`; relative paths with `/` separators, sorted.
+fn entries(dir: &Path) -> Vec<(String, Option<u64>)> {
+    fn walk(root: &Path, rel: &str, out: &mut Vec<(String, Option<u64>)>) {
+        let Ok(rd) = std::fs::read_dir(root.join(rel)) else {
+            return;
+        };
+        let before = out.len();
+        for e in rd.filter_map(Result::ok) {
+            let name = e.file_name().to_string_lossy().into_owned();
+            let path = if rel.is_empty() {
+                name
+            } else {
+                format!("{rel}/{name}")
+            };
+            // `DirEntry::metadata` does not follow a symbolic link.
+            match e.metadata() {
+                Ok(m) if m.is_dir() => walk(root, &path, out),
+                Ok(m) => out.push((path, Some(m.len()))),
+                Err(_) => out.push((path, Some(0))),
+            }
+        }
+        if out.len() == before && !rel.is_empty() {
+            out.push((rel.to_string(), None));
+        }
+    }
+    let mut out = Vec::new();
+    walk(dir, "", &mut out);
+    out.sort();
+    out
+}
+
+/// Removes the earlier run's file `name` below `target` (a path from its
+/// manifest) and the folders that leaves empty, never `target` itself.
+fn remove_listed(target: &Path, name: &str) -> std::io::Result<()> {
+    if !is_listed_path(name) {
+        return Ok(());
+    }
+    let path = target.join(name);
+    if std::fs::symlink_metadata(&path).is_ok_and(|m| m.is_file()) {
+        std::fs::remove_file(&path)?;
+    }
+    let mut parent = Path::new(name).parent();
+    while let Some(p) = parent.filter(|p| !p.as_os_str().is_empty()) {
+        if std::fs::remove_dir(target.join(p)).is_err() {
+            break;
+        }
+        parent = p.parent();
+    }
+    Ok(())
+}
+
+/// For a command that writes its folder in place (`bondsim sweep`): removes
+/// the files an earlier run listed (`old`, from [`previous_files`] read
+/// before this run started) that this run did not write (`ours` says which
+/// paths are this run's), and the folders that leaves empty; then adds to
+/// `target/manifest.json` the list of this run's files (`files`, as
+/// [`OutputDir::commit`] writes it, `what` from `describe`) and of the files
+/// bondsim did not write (`not_from_this_run`), which are kept. Returns the
+/// listed names.
+pub fn finish_in_place(
+    target: &Path,
+    old: &[String],
+    ours: &dyn Fn(&str) -> bool,
+    describe: &dyn Fn(&str) -> String,
+) -> Result<Vec<String>, OutputError> {
+    for name in old {
+        if !ours(name) {
+            remove_listed(target, name).map_err(|e| OutputError::Write {
+                path: target.join(name).display().to_string(),
+                message: format!("cannot remove the earlier run's file: {}", io_message(&e)),
+            })?;
+        }
+    }
+    let all = list_files(target);
+    let (mine, foreign): (Vec<_>, Vec<_>) = all
+        .into_iter()
+        .filter(|(n, _)| n != MANIFEST)
+        .partition(|(n, _)| ours(n));
+    let path = target.join(MANIFEST);
+    let text = std::fs::read_to_string(&path).map_err(|e| OutputError::Write {
+        path: path.display().to_string(),
+        message: io_message(&e),
+    })?;
+    let mut manifest: Value = serde_json::from_str(&text).map_err(|e| OutputError::Write {
+        path: path.display().to_string(),
+        message: format!("not a JSON manifest: {e}"),
+    })?;
+    let files: Vec<Value> = mine
+        .iter()
+        .map(|(n, bytes)| json!({"name": n, "bytes": bytes, "what": describe(n)}))
+        .collect();
+    let foreign: Vec<&str> = foreign.iter().map(|(n, _)| n.as_str()).collect();
+    if let Value::Object(m) = &mut manifest {
+        m.insert("files".into(), Value::Array(files));
+        m.insert("not_from_this_run".into(), json!(foreign));
+    }
+    let mut text = serde_json::to_string_pretty(&manifest).unwrap_or_default();
+    text.push('\n');
+    // Atomic: a temporary file beside it, renamed.
+    let tmp = target.join(format!(".{MANIFEST}.partial-{}", std::process::id()));
+    std::fs::write(&tmp, text)
+        .and_then(|()| std::fs::rename(&tmp, &path))
+        .map_err(|e| {
+            let _ = std::fs::remove_file(&tmp);
+            OutputError::Write {
+                path: path.display().to_string(),
+                message: io_message(&e),
+            }
+        })?;
+    let mut names: Vec<String> = mine.into_iter().map(|(n, _)| n).collect();
+    names.push(MANIFEST.into());
+    Ok(names)
+}
+
+/// What an existing target holds: every file and empty folder (relative
+/// paths), and the files its manifest says bondsim wrote.
 struct PreviousRun {
     present: Vec<String>,
     listed: Vec<String>,
 }
 
 fn previous_run(target: &Path) -> PreviousRun {
-    let present = std::fs::read_dir(target)
-        .map(|rd| {
-            rd.filter_map(Result::ok)
-                .map(|e| e.file_name().to_string_lossy().into_owned())
-                .collect::<Vec<_>>()
-        })
-        .unwrap_or_default();
+    // Files (and empty folders) at any depth: a sweep's `figures/*.png`
+    // are listed one by one in its manifest.
+    let present = entries(target).into_iter().map(|(n, _)| n).collect();
     let listed = std::fs::read_to_string(target.join(MANIFEST))
         .ok()
         .and_then(|s| serde_json::from_str::<Value>(&s).ok())
@@ -367,7 +572,7 @@ fn previous_run(target: &Path) -> PreviousRun {
                 fs.iter()
                     .filter_map(|f| f.get("name").and_then(Value::as_str))
                     // A tampered manifest cannot make bondsim delete `../x`.
-                    .filter(|n| OutputDir::check_name(n).is_ok())
+                    .filter(|n| is_listed_path(n))
                     .map(str::to_string)
                     .collect::<Vec<_>>()
             })
@@ -471,6 +676,61 @@ mod tests {
         assert!(OutputDir::check_name("../x").is_err());
         assert!(OutputDir::check_name(MANIFEST).is_err());
         drop(out);
+    }
+
+    #[test]
+    fn probe_checks_in_place_folders_and_leaves_nothing() {
+        let tmp = Tmp::new("probe");
+        let file = tmp.0.join("file");
+        std::fs::write(&file, "x").unwrap();
+        let e = OutputDir::probe(&file).unwrap_err();
+        assert!(e.to_string().contains("not a folder"), "{e}");
+        let e = OutputDir::probe(&file.join("a/b")).unwrap_err();
+        assert!(e.to_string().contains("is not a folder"), "{e}");
+        OutputDir::probe(&tmp.0.join("new/deeper")).unwrap();
+        OutputDir::probe(&tmp.0).unwrap();
+        assert_eq!(listing(&tmp.0), ["file"]);
+        if std::fs::create_dir(Path::new("/sys/fs/bondsim-probe")).is_err()
+            && Path::new("/sys/fs").is_dir()
+        {
+            // Not writable even by root.
+            let e = OutputDir::probe(Path::new("/sys/fs/bondsim-out")).unwrap_err();
+            assert!(e.to_string().contains("cannot write in /sys/fs"), "{e}");
+        }
+    }
+
+    #[test]
+    fn nested_listed_files_are_replaced_and_foreign_ones_kept() {
+        let tmp = Tmp::new("nested");
+        let target = tmp.0.join("run");
+        std::fs::create_dir_all(target.join("figures")).unwrap();
+        std::fs::write(target.join("figures/a.png"), "old").unwrap();
+        std::fs::write(target.join("results.csv"), "old").unwrap();
+        std::fs::write(
+            target.join(MANIFEST),
+            r#"{"files": [{"name": "figures/a.png"}, {"name": "results.csv"}, {"name": "../escape"}]}"#,
+        )
+        .unwrap();
+        assert_eq!(previous_files(&target), ["figures/a.png", "results.csv"]);
+        // Only an earlier run's files: the folder is swapped whole.
+        let mut out = OutputDir::prepare(&target, true).unwrap();
+        out.write("trace.csv", "t", b"1").unwrap();
+        out.commit(json!({})).unwrap();
+        assert_eq!(listing(&target), [MANIFEST, "trace.csv"]);
+
+        // In place, with a file of the user's in a subfolder.
+        std::fs::create_dir_all(target.join("figures")).unwrap();
+        std::fs::write(target.join("figures/mine.txt"), "mine").unwrap();
+        let old = previous_files(&target);
+        std::fs::write(target.join("results.csv"), "rows").unwrap();
+        let names =
+            finish_in_place(&target, &old, &|n| n == "results.csv", &|_| "r".into()).unwrap();
+        assert_eq!(names, ["results.csv", MANIFEST]);
+        assert_eq!(listing(&target), ["figures", MANIFEST, "results.csv"]);
+        let m: Value =
+            serde_json::from_str(&std::fs::read_to_string(target.join(MANIFEST)).unwrap()).unwrap();
+        assert_eq!(m["not_from_this_run"][0], "figures/mine.txt");
+        assert_eq!(m["files"][0]["bytes"], 4);
     }
 
     #[cfg(unix)]

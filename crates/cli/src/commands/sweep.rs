@@ -25,7 +25,9 @@ use bondsim_sweep::{RunOptions, Sweep};
 use clap::{Args, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 
+use crate::commands::run::RunError;
 use crate::error::CliError;
+use crate::output_dir::{self, OutputDir};
 use crate::sweep::figures;
 
 /// Arguments of `bondsim sweep`.
@@ -125,6 +127,12 @@ pub fn run(args: SweepArgs, out: &mut dyn Write) -> Result<(), CliError> {
     let sweep = Sweep::load(&file)?;
     let metrics = DriveMetrics;
     sweep.check_metrics(&metrics)?;
+    // A sweep writes its folder in place (each row as its run finishes, so
+    // that an interrupted sweep can be resumed), so the folder must take
+    // files before the first run; what an earlier run there wrote is read
+    // now, before `--force` clears it, to remove its stale files at the end.
+    OutputDir::probe(&dir).map_err(RunError::from)?;
+    let earlier = output_dir::previous_files(&dir);
 
     let stop = Arc::new(AtomicBool::new(false));
     for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
@@ -162,6 +170,7 @@ pub fn run(args: SweepArgs, out: &mut dyn Write) -> Result<(), CliError> {
             &intro,
         )?
     };
+    finish_folder(&dir, &earlier)?;
     writeln!(
         out,
         "sweep: {} ({} runs{}; shard {shard}: {} runs)",
@@ -213,6 +222,28 @@ pub fn run(args: SweepArgs, out: &mut dyn Write) -> Result<(), CliError> {
         )));
     }
     Ok(())
+}
+
+/// Lists the sweep's files in its manifest and removes the files an
+/// earlier bondsim run in the folder wrote (`earlier`) that this sweep did
+/// not; files bondsim did not write are kept and listed as such.
+fn finish_folder(dir: &Path, earlier: &[String]) -> Result<Vec<String>, CliError> {
+    let ours = |n: &str| {
+        matches!(n, "results.csv" | "summary.md")
+            || n.starts_with("figures/")
+            || n.starts_with("traces/")
+    };
+    let describe = |n: &str| {
+        match n {
+            "results.csv" => "one row per run: run index, axis values, metrics, status",
+            "summary.md" => "statistics of every metric, and the figures",
+            _ if n.starts_with("figures/") => "a figure of the summary",
+            _ => "the trace of one run, SI units",
+        }
+        .to_string()
+    };
+    output_dir::finish_in_place(dir, earlier, &ours, &describe)
+        .map_err(|e| CliError::Run(RunError::from(e)))
 }
 
 fn summary_intro(sweep: &Sweep, options: &RunOptions) -> Vec<String> {
@@ -302,6 +333,8 @@ fn progress(total: u64, file: &Path, shard: Shard) -> ProgressBar {
 }
 
 fn run_merge(args: MergeArgs, out: &mut dyn Write) -> Result<(), CliError> {
+    OutputDir::probe(&args.out).map_err(RunError::from)?;
+    let earlier = output_dir::previous_files(&args.out);
     let report = merge(&args.dirs, &args.out, args.force)?;
     let m: &Manifest = &report.manifest;
     let intro = vec![
@@ -331,6 +364,7 @@ fn run_merge(args: MergeArgs, out: &mut dyn Write) -> Result<(), CliError> {
             &intro,
         )?
     };
+    finish_folder(&args.out, &earlier)?;
     writeln!(
         out,
         "merged {} folders: {} runs ({} failed) into {}: results.csv, manifest.json, summary.md, {} figures",
