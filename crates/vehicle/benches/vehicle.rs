@@ -1,8 +1,9 @@
-//! One evaluation of the 28-state (23 energy + 5 auxiliary) vehicle
+//! One evaluation of the 31-state (23 energy + 8 auxiliary) vehicle
 //! derivative: the bond-graph-derived tape, compiled ahead of time to Rust
 //! (`native`) and interpreted, against the hand-derived reference
 //! equations, at a cornering state with every input active; and one
-//! evaluation of all outputs (interpreted).
+//! evaluation of all outputs (interpreted); and the 39-state vehicle with
+//! the relaxation-length tyre (interpreted: its graph is not the default's).
 
 use std::hint::black_box;
 
@@ -49,6 +50,28 @@ fn bench(c: &mut Criterion) {
     let mut ev_other = other.model().evaluator();
     g.bench_function("bond_graph_native_table_constants", |b| {
         b.iter(|| ev_other.derivatives(0.0, black_box(&x), black_box(&u), &mut dx))
+    });
+    // The relaxation-length tyre (8 more states): a different graph, so the
+    // interpreter.
+    let mut relaxed = params.clone();
+    relaxed.tyre.relaxation = true;
+    let relaxed = Vehicle::new(relaxed).unwrap();
+    assert!(!relaxed.model().has_native());
+    let mut xx = relaxed.static_state(12.5);
+    for (name, v) in [
+        ("body.mass_y.p", 1513.0 * 0.3),
+        ("body.yaw_inertia.p", 2345.53 * 0.1),
+        ("body.roll_inertia.p", 637.26 * 0.02),
+        ("steering.delta", 0.04),
+        ("wheel_fl.tyre_defl_y", -0.005),
+        ("wheel_fl.tyre_defl_x", 0.001),
+    ] {
+        xx[relaxed.state_index(name).unwrap()] = v;
+    }
+    let mut dxx = vec![0.0; xx.len()];
+    let mut ev_relaxed = relaxed.model().evaluator();
+    g.bench_function("relaxation_tyre_interpreted", |b| {
+        b.iter(|| ev_relaxed.derivatives(0.0, black_box(&xx), black_box(&u), &mut dxx))
     });
     // The reference in its own state/input order.
     let xr: Vec<f64> = ReferenceModel::state_names()

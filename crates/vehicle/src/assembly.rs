@@ -112,6 +112,18 @@ pub fn vehicle_graph(p: &VehicleParams, opts: FragmentOptions) -> Result<BondGra
             "m/s",
             w.signal("long_velocity")?,
         ));
+        if p.tyre.relaxation {
+            outputs.push((
+                format!("tyre_deflection_long_{t}"),
+                "m",
+                w.signal("tyre_defl_x")?,
+            ));
+            outputs.push((
+                format!("tyre_deflection_lat_{t}"),
+                "m",
+                w.signal("tyre_defl_y")?,
+            ));
+        }
         outputs.push((
             format!("brake_pad_force_{t}"),
             "N",

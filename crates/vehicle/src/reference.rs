@@ -13,12 +13,15 @@ mod names;
 #[cfg(test)]
 mod tests;
 
-pub use names::{INPUT_NAMES, N_AUX_STATES, N_ENERGY_STATES, N_INPUTS, STATE_NAMES};
+pub use names::{
+    INPUT_NAMES, N_AUX_STATES, N_ENERGY_STATES, N_INPUTS, N_RELAXATION_STATES,
+    RELAXATION_STATE_NAMES, STATE_NAMES,
+};
 
 use names::*;
 
-use crate::params::{ParamsError, VehicleParams};
-use crate::tyre::{AnyTyre, TyreForces, TyreInput, TyreModel};
+use crate::params::{ParamsError, TyreModelKind, VehicleParams};
+use crate::tyre::{AnyTyre, TyreForces, TyreInput, TyreModel, regularised_speed};
 
 /// Which dissipative and external effects the reference model includes.
 ///
@@ -126,6 +129,30 @@ pub struct ReferenceModel {
     hold_stiffness: f64,
     /// b_hold, or 0 without dampers.
     hold_damping: f64,
+    /// The relaxation-length tyre's constants, when `tyre.relaxation` is on.
+    carcass: Option<Carcass>,
+    /// Rolling resistance f_r (0 without tyre forces).
+    rolling_resistance: f64,
+}
+
+/// The constants of the relaxation-length tyre (`docs/vehicle-model.md`,
+/// "Relaxation-length tyre"), as the reference uses them.
+#[derive(Clone, Copy, Debug)]
+struct Carcass {
+    /// sigma_x, sigma_y, m.
+    sigma_x: f64,
+    sigma_y: f64,
+    /// tau_c, s.
+    tau: f64,
+    /// v_slide, m/s.
+    v_slide: f64,
+    /// Whether the law has a friction limit (all but linear_uncapped).
+    limited: bool,
+    /// Sl, C_alpha per wheel (N/rad), mu, v_eps (m/s).
+    sl: f64,
+    c_alpha: f64,
+    mu: f64,
+    v_eps: f64,
 }
 
 impl ReferenceModel {
@@ -199,6 +226,22 @@ impl ReferenceModel {
             } else {
                 0.0
             },
+            carcass: params.tyre.relaxation.then(|| Carcass {
+                sigma_x: params.tyre.relaxation_length_long,
+                sigma_y: params.tyre.relaxation_length_lat,
+                tau: params.tyre.carcass_damping_time,
+                v_slide: params.tyre.relaxation_sliding_speed,
+                limited: params.tyre.model != TyreModelKind::LinearUncapped,
+                sl: params.tyre.slip_slope,
+                c_alpha: params.tyre.cornering_stiffness_per_axle / 2.0,
+                mu: params.tyre.road_friction,
+                v_eps: params.tyre.regularisation_speed,
+            }),
+            rolling_resistance: if options.tyre_forces {
+                params.tyre.rolling_resistance
+            } else {
+                0.0
+            },
         })
     }
 
@@ -232,6 +275,27 @@ impl ReferenceModel {
         &STATE_NAMES
     }
 
+    /// The number of states of this model: [`Self::N_STATES`], plus
+    /// [`N_RELAXATION_STATES`] with the relaxation-length tyre.
+    pub fn state_count(&self) -> usize {
+        if self.carcass.is_some() {
+            Self::N_STATES + N_RELAXATION_STATES
+        } else {
+            Self::N_STATES
+        }
+    }
+
+    /// The state names of this model, in the order `derivatives` uses:
+    /// [`Self::state_names`], then, with the relaxation-length tyre,
+    /// [`RELAXATION_STATE_NAMES`].
+    pub fn model_state_names(&self) -> Vec<&'static str> {
+        let mut names = STATE_NAMES.to_vec();
+        if self.carcass.is_some() {
+            names.extend(RELAXATION_STATE_NAMES);
+        }
+        names
+    }
+
     /// The 18 input names, in the order `derivatives` uses:
     /// `road_velocity_<i>`, `handwheel_rate`, `steer_motor_current`,
     /// `brake_current_<i>`, `suspension_force_<i>`, `drive_torque_<i>`
@@ -254,12 +318,13 @@ impl ReferenceModel {
     ///
     /// # Panics
     ///
-    /// If `x` or `dx` is shorter than [`Self::N_STATES`] or `u` shorter than
-    /// [`Self::N_INPUTS`].
+    /// If `x` or `dx` is shorter than [`Self::state_count`] or `u` shorter
+    /// than [`Self::N_INPUTS`].
     pub fn derivatives(&self, x: &[f64], u: &[f64], dx: &mut [f64]) {
-        let x = &x[..Self::N_STATES];
+        let n = self.state_count();
+        let x = &x[..n];
         let u = &u[..Self::N_INPUTS];
-        let dx = &mut dx[..Self::N_STATES];
+        let dx = &mut dx[..n];
 
         // Kinematics.
         let m = self.mass;
@@ -302,14 +367,51 @@ impl ReferenceModel {
             let v_s = self.wheel_radius * spin - v_l;
             let normal = self.tyre_stiffness * x[base + TYRE].max(0.0);
 
-            let forces = if self.options.tyre_forces {
-                self.tyre.forces(&TyreInput {
+            // The input of the steady tyre law: the wheel's slip velocities,
+            // or, with carcass compliance, the contact patch's slips
+            // (docs/vehicle-model.md, "Relaxation-length tyre").
+            let law_input = match &self.carcass {
+                None => TyreInput {
                     slip_velocity: v_s,
                     long_velocity: v_l,
                     lat_velocity: v_t,
                     normal_force: normal,
                     nominal_load: self.nominal_load[i],
-                })
+                },
+                Some(k) => {
+                    let (u_x, u_y) = (x[RELAX + 2 * i], x[RELAX + 2 * i + 1]);
+                    let kappa = u_x / k.sigma_x;
+                    let alpha = u_y / k.sigma_y;
+                    // Relaxation speed: |v_l|, or the sliding speed times
+                    // the excess over the friction limit when faster.
+                    let mut v_r = v_l.abs();
+                    if k.limited {
+                        let n0 = self.nominal_load[i].max(1.0);
+                        let linear =
+                            ((k.sl * kappa).powi(2) + (k.c_alpha / n0 * alpha).powi(2)).sqrt();
+                        let excess = linear / k.mu - 1.0;
+                        if excess > 0.0 && k.v_slide * excess > v_r {
+                            v_r = k.v_slide * excess;
+                        }
+                    }
+                    let rate_x = (v_s - v_r * kappa) / (1.0 + k.tau * v_r / k.sigma_x);
+                    let rate_y = (v_t - v_r * alpha) / (1.0 + k.tau * v_r / k.sigma_y);
+                    dx[RELAX + 2 * i] = rate_x;
+                    dx[RELAX + 2 * i + 1] = rate_y;
+                    let patch_kappa = (u_x + k.tau * rate_x) / k.sigma_x;
+                    let patch_alpha = (u_y + k.tau * rate_y) / k.sigma_y;
+                    let d = regularised_speed(v_l, k.v_eps);
+                    TyreInput {
+                        slip_velocity: patch_kappa * d,
+                        long_velocity: v_l,
+                        lat_velocity: patch_alpha * d,
+                        normal_force: normal,
+                        nominal_load: self.nominal_load[i],
+                    }
+                }
+            };
+            let forces = if self.options.tyre_forces {
+                self.tyre.forces(&law_input)
             } else {
                 TyreForces::ZERO
             };
@@ -334,7 +436,13 @@ impl ReferenceModel {
             dx[base + SPRING] = compression_rate;
             dx[base + UNSPRUNG] = normal - f_z - self.unsprung_mass * self.gravity;
             dx[base + TYRE] = u[ROAD + i] - unsprung_velocity;
-            dx[WHEEL + i] = u[DRIVE + i] - self.wheel_radius * forces.long + brake_torque;
+            // Rolling resistance: a force f_r N against the rolling speed
+            // Rw omega, smoothed by tanh below v_rr.
+            let rolling = -self.rolling_resistance
+                * normal
+                * self.wheel_radius
+                * (self.wheel_radius * spin / crate::params::ROLLING_RESISTANCE_SPEED).tanh();
+            dx[WHEEL + i] = u[DRIVE + i] - self.wheel_radius * forces.long + brake_torque + rolling;
 
             sum_fx += f_x;
             sum_fy += f_y;
@@ -385,7 +493,7 @@ impl ReferenceModel {
     /// conserves H exactly. Gravity's potential is not included (no heights
     /// are states): with gravity on, dH/dt contains -m g w - mu g sum w_u.
     pub fn energy(&self, x: &[f64]) -> f64 {
-        let x = &x[..Self::N_STATES];
+        let x = &x[..self.state_count()];
         let mut kinetic = (x[PX] * x[PX] + x[PY] * x[PY] + x[PZ] * x[PZ]) / self.mass
             + x[HX] * x[HX] / self.roll_inertia
             + x[HY] * x[HY] / self.pitch_inertia
@@ -414,7 +522,7 @@ impl ReferenceModel {
     /// it is not an equilibrium.
     pub fn static_state(&self, speed: f64) -> Vec<f64> {
         let p = &self.params;
-        let mut x = vec![0.0; Self::N_STATES];
+        let mut x = vec![0.0; self.state_count()];
         x[PX] = self.mass * speed;
         let spring = [
             p.static_spring_compression_front(),

@@ -37,6 +37,11 @@ fn random_state(rng: &mut ChaCha8Rng, names: &[&str], p: &VehicleParams) -> Vec<
                 s if s.ends_with(".unsprung_mass.p") => {
                     p.wheel.unsprung_mass * rng.random_range(-1.0..1.0)
                 }
+                // Carcass deflections from well inside to far beyond the
+                // friction limit (0.2 m is kappa' = 1 at sigma_x = 0.2 m).
+                s if s.ends_with(".tyre_defl_x") || s.ends_with(".tyre_defl_y") => {
+                    rng.random_range(-0.25..0.25)
+                }
                 s if s.ends_with(".spin_inertia.p") => {
                     p.wheel.spin_inertia * rng.random_range(-10.0..110.0)
                 }
@@ -74,7 +79,8 @@ fn check(params: VehicleParams, options: FragmentOptions, samples: usize, seed: 
     .unwrap();
     let car = Vehicle::with_options(params.clone(), options).unwrap();
     let model = car.model();
-    let ref_states = ReferenceModel::state_names();
+    let ref_names = reference.model_state_names();
+    let ref_states = &ref_names[..];
     let ref_inputs = ReferenceModel::input_names();
     assert_eq!(model.state_count(), ref_states.len());
     assert_eq!(model.inputs().len(), ref_inputs.len());
@@ -150,6 +156,39 @@ fn derived_equations_match_reference_dugoff() {
     let mut p = VehicleParams::default();
     p.tyre.model = TyreModelKind::Dugoff;
     check(p, FragmentOptions::default(), 1000, 3);
+}
+
+/// The relaxation-length tyre (carcass deflection states) with every law.
+#[test]
+fn derived_equations_match_reference_relaxation_tyre() {
+    for (k, model) in [
+        TyreModelKind::Linear,
+        TyreModelKind::LinearUncapped,
+        TyreModelKind::Pacejka,
+        TyreModelKind::Dugoff,
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let mut p = VehicleParams::default();
+        p.tyre.model = model;
+        p.tyre.relaxation = true;
+        check(p, FragmentOptions::default(), 1000, 10 + k as u64);
+    }
+    // No carcass damping, a slow slide, other lengths.
+    let mut p = VehicleParams::default();
+    p.tyre.relaxation = true;
+    p.tyre.carcass_damping_time = 0.0;
+    p.tyre.relaxation_sliding_speed = 0.2;
+    p.tyre.relaxation_length_long = 0.1;
+    p.tyre.relaxation_length_lat = 0.5;
+    check(p.clone(), FragmentOptions::default(), 1000, 20);
+    check(p.clone(), FragmentOptions::conservative(), 300, 21);
+    // With rolling resistance, with and without the carcass.
+    p.tyre.rolling_resistance = 0.012;
+    check(p.clone(), FragmentOptions::default(), 1000, 22);
+    p.tyre.relaxation = false;
+    check(p, FragmentOptions::default(), 1000, 23);
 }
 
 #[test]

@@ -6,9 +6,9 @@
 
 use std::sync::Arc;
 
-use bondsim_engine::{RFieldFn, ResistorFn, SignalFn, StorageFn};
+use bondsim_engine::{RFieldFn, ResistorFn, SignalFn, StorageFn, VectorFn};
 
-use crate::tyre::{AnyTyre, TyreInput, TyreModel, regularised_speed};
+use crate::tyre::{AnyTyre, Relaxation, TyreInput, TyreModel, regularised_speed};
 
 /// Tyre vertical spring that carries no tension: N = kt max(q, 0), energy
 /// kt max(q, 0)^2 / 2 (q the tyre compression, m).
@@ -98,6 +98,124 @@ impl RFieldFn for TyreFieldLaw {
     }
 }
 
+/// The tyre's horizontal force law with carcass compliance (the
+/// relaxation-length tyre, [`Relaxation`]): the same two-port R field at
+/// the contact as [`TyreFieldLaw`], but the forces are the steady law's at
+/// the contact patch's slips, which follow from the carcass deflections
+/// and their rates rather than from the wheel's slip velocities directly.
+///
+/// Flows as for [`TyreFieldLaw`] (-v_s on port 1, v_t on port 2; they
+/// reach the forces through the deflection rates). Modulation: [v_l, N,
+/// u_x, u_y, u_x', u_y'] (m/s, N, m, m, m/s, m/s). When `tyre` is `None`
+/// the field takes no force.
+#[derive(Debug, Clone)]
+pub struct RelaxedTyreFieldLaw {
+    /// The steady tyre law, or `None` for the conservative variant.
+    pub tyre: Option<Arc<AnyTyre>>,
+    /// The carcass model.
+    pub relaxation: Relaxation,
+    /// Nominal load N0 of this tyre, N.
+    pub nominal_load: f64,
+}
+
+impl RFieldFn for RelaxedTyreFieldLaw {
+    fn ports(&self) -> usize {
+        2
+    }
+    #[inline]
+    fn efforts(&self, _flows: &[f64], m: &[f64], efforts: &mut [f64]) {
+        let Some(tyre) = &self.tyre else {
+            efforts[0] = 0.0;
+            efforts[1] = 0.0;
+            return;
+        };
+        let slips = self.relaxation.patch_slips((m[2], m[3]), (m[4], m[5]));
+        let f = tyre.forces(
+            &self
+                .relaxation
+                .law_input(slips, m[0], m[1], self.nominal_load),
+        );
+        efforts[0] = -f.long;
+        efforts[1] = -f.lat;
+    }
+    fn text(&self, f: &[String], m: &[String]) -> Vec<String> {
+        let name = self.tyre.as_ref().map_or("none", |t| t.name());
+        let r = &self.relaxation;
+        let args = format!(
+            "kappa_p = ({} + {} {}) / {}, alpha_p = ({} + {} {}) / {}; v_l = {}, N = {}, N0 = {}; flows {}, {}",
+            m[2],
+            r.damping_time,
+            m[4],
+            r.length_long,
+            m[3],
+            r.damping_time,
+            m[5],
+            r.length_lat,
+            m[0],
+            m[1],
+            self.nominal_load,
+            f[0],
+            f[1]
+        );
+        vec![
+            format!("-F_L[{name}]({args})"),
+            format!("-F_C[{name}]({args})"),
+        ]
+    }
+    fn latex(&self, _f: &[String], m: &[String]) -> Vec<String> {
+        let args = format!(
+            r"\left(\kappa_p = ({} + \tau_c {}) / \sigma_x,\ \alpha_p = ({} + \tau_c {}) / \sigma_y;\ v_l = {},\ N = {}\right)",
+            m[2], m[4], m[3], m[5], m[0], m[1]
+        );
+        vec![
+            format!("-F_{{\\mathrm{{L}}}}{args}"),
+            format!("-F_{{\\mathrm{{C}}}}{args}"),
+        ]
+    }
+}
+
+/// The carcass deflection rates of the relaxation-length tyre
+/// ([`Relaxation::deflection_rates`]). Arguments: [-v_s, v_t, v_l, u_x,
+/// u_y] (m/s, m/s, m/s, m, m); outputs [u_x', u_y'] (m/s).
+#[derive(Debug, Clone, Copy)]
+pub struct CarcassRates {
+    /// The carcass model.
+    pub relaxation: Relaxation,
+    /// Nominal load N0 of this tyre, N.
+    pub nominal_load: f64,
+}
+
+impl VectorFn for CarcassRates {
+    fn outputs(&self) -> usize {
+        2
+    }
+    #[inline]
+    fn eval(&self, a: &[f64], out: &mut [f64]) {
+        let (x, y) =
+            self.relaxation
+                .deflection_rates(-a[0], a[1], a[2], a[3], a[4], self.nominal_load);
+        out[0] = x;
+        out[1] = y;
+    }
+    fn text(&self, a: &[String]) -> Vec<String> {
+        let r = &self.relaxation;
+        let v_r = format!(
+            "V_r(|{}|, {}, {}; v_slide = {})",
+            a[2], a[3], a[4], r.sliding_speed
+        );
+        vec![
+            format!(
+                "(-({}) - {v_r} {} / {}) / (1 + {} {v_r} / {})",
+                a[0], a[3], r.length_long, r.damping_time, r.length_long
+            ),
+            format!(
+                "({} - {v_r} {} / {}) / (1 + {} {v_r} / {})",
+                a[1], a[4], r.length_lat, r.damping_time, r.length_lat
+            ),
+        ]
+    }
+}
+
 /// Brake disc friction: a regularised Coulomb law modulated by the pad
 /// force, T = T_c tanh(omega / omega_stick) with T_c = 2 mu_pad rd
 /// max(F_pad, 0). Flow: wheel spin omega (rad/s); effort: the friction
@@ -123,6 +241,30 @@ impl ResistorFn for BrakeFrictionLaw {
         format!(
             "{} * max({}, 0) * tanh({arg} / {})",
             self.torque_per_newton, m[0], self.stick_speed
+        )
+    }
+}
+
+/// Rolling resistance on the wheel's spin: T = f_r Rw N tanh(omega /
+/// omega_rr) (N m), omega_rr = v_rr / Rw. Flow: wheel spin omega (rad/s);
+/// effort: the torque absorbed. Modulation: `[N]` (N). A `coefficient` of 0
+/// takes no torque (the conservative variant).
+#[derive(Debug, Clone, Copy)]
+pub struct RollingResistanceLaw {
+    /// f_r Rw, m.
+    pub coefficient: f64,
+    /// omega_rr, rad/s.
+    pub speed: f64,
+}
+
+impl ResistorFn for RollingResistanceLaw {
+    fn effort(&self, omega: f64, m: &[f64]) -> f64 {
+        self.coefficient * m[0].max(0.0) * (omega / self.speed).tanh()
+    }
+    fn text(&self, arg: &str, m: &[String]) -> String {
+        format!(
+            "{} * max({}, 0) * tanh({arg} / {})",
+            self.coefficient, m[0], self.speed
         )
     }
 }

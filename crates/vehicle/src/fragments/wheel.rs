@@ -5,12 +5,12 @@
 
 use std::sync::Arc;
 
-use bondsim_engine::{BondGraph, BuildError, StorageLaw};
+use bondsim_engine::{BondGraph, BuildError, RFieldFn, ResistorLaw, StorageLaw};
 
 use super::FragmentOptions;
-use super::laws::{SlipFn, TyreFieldLaw};
-use crate::params::VehicleParams;
-use crate::tyre::AnyTyre;
+use super::laws::{CarcassRates, RelaxedTyreFieldLaw, RollingResistanceLaw, SlipFn, TyreFieldLaw};
+use crate::params::{ROLLING_RESISTANCE_SPEED, VehicleParams};
+use crate::tyre::{AnyTyre, Relaxation};
 
 /// The wheel fragment (see the [module table](super)).
 ///
@@ -26,6 +26,12 @@ use crate::tyre::AnyTyre;
 /// port 1 of `tyre` (a two-port R field modulated by v_l and N: the tyre
 /// model's F_L and F_C, see [`TyreFieldLaw`]). `contact_lat` (0-junction,
 /// common effort -F_C) feeds v_t to the field's port 2.
+///
+/// With `tyre.relaxation` (the relaxation-length tyre, [`Relaxation`]) the
+/// fragment gains the carcass deflections as states, `tyre_defl_x` and
+/// `tyre_defl_y` (m), integrating the rates of [`CarcassRates`] (a function
+/// of the field's flows, v_l and the deflections), and the field becomes a
+/// [`RelaxedTyreFieldLaw`], modulated by the deflections and their rates.
 pub fn wheel(
     p: &VehicleParams,
     tyre: &Arc<AnyTyre>,
@@ -47,6 +53,23 @@ pub fn wheel(
     let b_spin = g.bond(spin, inertia)?;
     let drive = g.mse("drive", drive_torque)?;
     g.bond(drive, spin)?;
+    // Rolling resistance (only when asked for: the paper has none).
+    if p.tyre.rolling_resistance > 0.0 {
+        let law = RollingResistanceLaw {
+            coefficient: if opts.tyre_forces {
+                p.tyre.rolling_resistance * p.wheel.radius
+            } else {
+                0.0
+            },
+            speed: ROLLING_RESISTANCE_SPEED / p.wheel.radius,
+        };
+        let rr = g.modulated_resistor(
+            "rolling_resistance",
+            ResistorLaw::Nonlinear(Arc::new(law)),
+            &[normal_force],
+        )?;
+        g.bond(spin, rr)?;
+    }
 
     let body_x = g.one("body_x")?;
     let body_y = g.one("body_y")?;
@@ -84,17 +107,48 @@ pub fn wheel(
     g.bond(contact_long, rim.port(1))?;
     g.bond(rim.port(2), spin)?;
 
-    let law = TyreFieldLaw {
-        tyre: opts.tyre_forces.then(|| tyre.clone()),
-        nominal_load,
+    let tyre_law = opts.tyre_forces.then(|| tyre.clone());
+    let relaxation = Relaxation::new(p);
+    let field_law: Arc<dyn RFieldFn> = if p.tyre.relaxation {
+        Arc::new(RelaxedTyreFieldLaw {
+            tyre: tyre_law,
+            relaxation,
+            nominal_load,
+        })
+    } else {
+        Arc::new(TyreFieldLaw {
+            tyre: tyre_law,
+            nominal_load,
+        })
     };
-    let tyre_field = g.r_field("tyre", Arc::new(law), &[])?;
+    let tyre_field = g.r_field("tyre", field_law, &[])?;
     let b_rlong = g.bond(contact_long, tyre_field.port(1))?;
     let b_rlat = g.bond(contact_lat, tyre_field.port(2))?;
     let v_l = g.flow_of("long_velocity", "m/s", b_long)?;
     let v_t = g.flow_of("lat_velocity", "m/s", b_rlat)?;
     let neg_vs = g.flow_of("neg_slip_velocity", "m/s", b_rlong)?;
-    g.set_modulation(tyre_field, &[v_l, normal_force])?;
+    if p.tyre.relaxation {
+        let defl_x = g.aux_state_deferred("tyre_defl_x", "m")?;
+        let defl_y = g.aux_state_deferred("tyre_defl_y", "m")?;
+        let rates = g.vector_function(
+            &[("tyre_defl_rate_x", "m/s"), ("tyre_defl_rate_y", "m/s")],
+            &[neg_vs, v_t, v_l, defl_x, defl_y],
+            Arc::new(CarcassRates {
+                relaxation,
+                nominal_load,
+            }),
+        )?;
+        g.set_aux_derivative(defl_x, rates[0])?;
+        g.set_aux_derivative(defl_y, rates[1])?;
+        g.set_modulation(
+            tyre_field,
+            &[v_l, normal_force, defl_x, defl_y, rates[0], rates[1]],
+        )?;
+        g.expose_signal("tyre_defl_x", defl_x)?;
+        g.expose_signal("tyre_defl_y", defl_y)?;
+    } else {
+        g.set_modulation(tyre_field, &[v_l, normal_force])?;
+    }
 
     let v_eps = p.tyre.regularisation_speed;
     let spin_speed = g.flow_of("spin_speed", "rad/s", b_spin)?;

@@ -43,7 +43,7 @@ pub use environment::EnvironmentParams;
 pub use error::{ParamsError, ParamsErrorKind};
 pub use steering::SteeringParams;
 pub use suspension::SuspensionParams;
-pub use tyre::{DugoffParams, PacejkaParams, TyreModelKind, TyreParams};
+pub use tyre::{DugoffParams, PacejkaParams, ROLLING_RESISTANCE_SPEED, TyreModelKind, TyreParams};
 pub use wheel::WheelParams;
 
 use rules::{Field, out_of_range};
@@ -279,6 +279,9 @@ fn deserialise_error(
 
 /// What the key at dotted `path` accepts, in words.
 fn expectation_for(path: &str) -> String {
+    if path == "tyre.relaxation" {
+        return "must be true or false".to_string();
+    }
     if path == "tyre.model" {
         return "must be one of \"linear\", \"pacejka\", \"dugoff\"".to_string();
     }

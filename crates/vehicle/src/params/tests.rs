@@ -218,6 +218,19 @@ fn unknown_tyre_model_is_named() {
 }
 
 #[test]
+fn relaxation_switch_takes_a_boolean() {
+    let p = parse("[tyre]\nrelaxation = true\nrelaxation_length_lat = 0.4\n").unwrap();
+    assert!(p.tyre.relaxation);
+    assert_eq!(p.tyre.relaxation_length_lat, 0.4);
+    let err = parse("[tyre]\nrelaxation = 1\n").unwrap_err();
+    assert_eq!(err.key(), Some("tyre.relaxation"));
+    assert_eq!(err.line, Some(2));
+    assert!(err.to_string().contains("true or false"), "{err}");
+    let err = parse("[tyre]\nrelaxation_length_long = 0\n").unwrap_err();
+    assert_eq!(err.key(), Some("tyre.relaxation_length_long"));
+}
+
+#[test]
 fn missing_file_is_named() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("no/such/vehicle.toml");
     let err = VehicleParams::from_file(&path).unwrap_err();
@@ -270,7 +283,7 @@ fn toml_number(value: f64) -> String {
 #[test]
 fn every_rule_rejects_its_invalid_values_and_names_the_key() {
     let fields = VehicleParams::default().fields();
-    assert_eq!(fields.len(), 38);
+    assert_eq!(fields.len(), 43);
     for field in fields {
         let (section, name) = field.key.rsplit_once('.').unwrap();
         for value in invalid_values(field.rule) {

@@ -91,6 +91,77 @@ pub struct TyreParams {
     /// too large a value turns the slip law viscous over a wide speed range
     /// and weakens low-speed tyre forces.
     pub regularisation_speed: f64,
+    /// Whether the tyre has carcass compliance (the first-order
+    /// relaxation-length model, `docs/vehicle-model.md`, "Relaxation-length
+    /// tyre"). Default `false`: the forces follow the slips instantly, as in
+    /// the paper.
+    ///
+    /// With `true` each wheel gains two states, the longitudinal and lateral
+    /// carcass deflections `wheel_<c>.tyre_defl_x` and `wheel_<c>.tyre_defl_y`
+    /// (m); the forces lag the slips by sigma / |v_l| at speed and, at rest,
+    /// the tyre is a spring (stiffness C / sigma) with carcass damping that
+    /// holds the car elastically instead of letting it creep. The model then
+    /// runs through the engine's interpreter (the generated code is for the
+    /// default graph), about 2x slower per derivative.
+    pub relaxation: bool,
+    /// Longitudinal relaxation length sigma_x, m, > 0. Default 0.2
+    /// (**Decision**: passenger-car tyres measure 0.1-0.3 m; with Sl N0 it
+    /// gives a longitudinal carcass stiffness Sl N0 / sigma_x of 2.0e5 N/m
+    /// front, 1.4e5 N/m rear). Used only with `relaxation = true`.
+    ///
+    /// The force builds up over a rolled distance sigma_x (time sigma_x /
+    /// |v_l|). Too large a value makes the brake-slip response sluggish and
+    /// the car rock on soft tyres at rest; too small a value makes the
+    /// carcass stiff (wheel-spin mode at rest sqrt(Rw^2 Sl N / (sigma_x Jw)),
+    /// 100 rad/s at the default) and, below about 0.01 m, limits the
+    /// explicit step.
+    pub relaxation_length_long: f64,
+    /// Lateral relaxation length sigma_y, m, > 0. Default 0.3
+    /// (**Decision**: passenger-car tyres measure 0.3-0.6 m, about their
+    /// radius; lateral carcass stiffness C_alpha / sigma_y = 1.0e5 N/m).
+    /// Used only with `relaxation = true`.
+    ///
+    /// The cornering force builds up over a rolled distance sigma_y. Too
+    /// large a value delays the yaw response (at 12.5 m/s, 0.3 m is 24 ms);
+    /// too small a value makes the carcass stiff, as for the longitudinal
+    /// length.
+    pub relaxation_length_lat: f64,
+    /// Carcass damping time tau_c = c / k of the carcass's Kelvin-Voigt
+    /// damper, s, >= 0. Default 0.005 (**Decision**: a damping ratio of
+    /// about 0.25 for the wheel's spin mode at rest, 0.05 for the body on
+    /// its tyres). Used only with `relaxation = true`.
+    ///
+    /// At rest the tyre is a spring k in parallel with a damper tau_c k. At
+    /// speed the lag becomes sigma / |v_l| + tau_c (with an instantaneous
+    /// share tau_c / (sigma / |v_l| + tau_c)). 0 leaves the carcass
+    /// undamped, so a car at rest rings on its tyres; much more than 0.02 s
+    /// adds a lag that no longer scales with sigma / |v_l|.
+    pub carcass_damping_time: f64,
+    /// Sliding speed v_slide of the contact patch, m/s, > 0. Default 1.0
+    /// (**Decision**). Used only with `relaxation = true` and a law with a
+    /// friction limit (not `linear_uncapped`).
+    ///
+    /// A deflection beyond the friction limit (linear carcass force
+    /// |(Sl kappa', C_alpha alpha' / N0)| N above mu N, by a factor 1 + e)
+    /// is patch sliding: it relaxes at the speed max(|v_l|, v_slide e)
+    /// instead of |v_l|, so a wheel that locks or spins at standstill does
+    /// not wind the carcass up without bound. Above v_slide e the model is
+    /// the plain relaxation model. Too small a value lets a locked stop end
+    /// with a carcass wound up to sigma (the car then springs back up to
+    /// sigma); too large a value changes the saturated (sliding) slip seen
+    /// by the Pacejka and Dugoff laws up to v_slide e.
+    pub relaxation_sliding_speed: f64,
+    /// Rolling-resistance coefficient f_r, dimensionless, >= 0. Default 0
+    /// (**Decision**: the paper has none, and 0 keeps its equations). With
+    /// f_r > 0 each wheel carries the torque -f_r N Rw tanh(Rw omega /
+    /// v_rr), v_rr = [`ROLLING_RESISTANCE_SPEED`]: a Coulomb force f_r N
+    /// against rolling, smoothed below 5 cm/s of rolling speed.
+    ///
+    /// Passenger-car tyres on asphalt have 0.008-0.015. Without it nothing
+    /// resists free rolling: a car at rest with free wheels that gets the
+    /// smallest push (a steer at standstill) rolls on for ever. Large values
+    /// (> 0.03, soft ground) brake the car noticeably at speed.
+    pub rolling_resistance: f64,
     /// Magic Formula shape and curvature factors (`[tyre.pacejka]`), used
     /// when `model = "pacejka"`.
     pub pacejka: PacejkaParams,
@@ -106,6 +177,12 @@ impl Default for TyreParams {
             slip_slope: 8.33,
             road_friction: 1.0,
             regularisation_speed: 4.0,
+            relaxation: false,
+            relaxation_length_long: 0.2,
+            relaxation_length_lat: 0.3,
+            carcass_damping_time: 0.005,
+            relaxation_sliding_speed: 1.0,
+            rolling_resistance: 0.0,
             pacejka: PacejkaParams::default(),
             dugoff: DugoffParams::default(),
         }
@@ -185,6 +262,13 @@ impl Default for DugoffParams {
     }
 }
 
+/// The rolling speed v_rr below which the rolling-resistance force
+/// f_r N tanh(v / v_rr) is smoothed, m/s. **Decision:** 5 cm/s, so that the
+/// force is fully developed at any speed a car drives and its slope at
+/// rest, f_r N Rw^2 / (v_rr Jw) = 60 1/s with f_r = 0.012, stays far inside
+/// the RK4 limit at 1 ms, while free rolling decays in under half a second.
+pub const ROLLING_RESISTANCE_SPEED: f64 = 0.05;
+
 /// Admissible Magic Formula shape factors C: positive and at most 2.
 const SHAPE_RULE: Rule = Rule::Interval {
     lo: 0.0,
@@ -220,6 +304,36 @@ impl TyreParams {
                 self.regularisation_speed,
                 Rule::Positive,
                 "m/s",
+            ),
+            Field::new(
+                "tyre.relaxation_length_long",
+                self.relaxation_length_long,
+                Rule::Positive,
+                "m",
+            ),
+            Field::new(
+                "tyre.relaxation_length_lat",
+                self.relaxation_length_lat,
+                Rule::Positive,
+                "m",
+            ),
+            Field::new(
+                "tyre.carcass_damping_time",
+                self.carcass_damping_time,
+                Rule::NonNegative,
+                "s",
+            ),
+            Field::new(
+                "tyre.relaxation_sliding_speed",
+                self.relaxation_sliding_speed,
+                Rule::Positive,
+                "m/s",
+            ),
+            Field::new(
+                "tyre.rolling_resistance",
+                self.rolling_resistance,
+                Rule::NonNegative,
+                "1",
             ),
             Field::new(
                 "tyre.pacejka.long_shape",

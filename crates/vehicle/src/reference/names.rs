@@ -53,6 +53,24 @@ pub const STATE_NAMES: [&str; N_STATES] = [
     "steering.handwheel_angle",
 ];
 
+/// Number of carcass-deflection states of the relaxation-length tyre
+/// (`tyre.relaxation = true`): two per wheel.
+pub const N_RELAXATION_STATES: usize = 8;
+
+/// The carcass-deflection states of the relaxation-length tyre, after the
+/// 31 states of [`STATE_NAMES`] when `tyre.relaxation = true`: per wheel
+/// fl, fr, rl, rr the longitudinal then the lateral deflection.
+pub const RELAXATION_STATE_NAMES: [&str; N_RELAXATION_STATES] = [
+    "wheel_fl.tyre_defl_x",
+    "wheel_fl.tyre_defl_y",
+    "wheel_fr.tyre_defl_x",
+    "wheel_fr.tyre_defl_y",
+    "wheel_rl.tyre_defl_x",
+    "wheel_rl.tyre_defl_y",
+    "wheel_rr.tyre_defl_x",
+    "wheel_rr.tyre_defl_y",
+];
+
 /// The input names of `docs/vehicle-model.md`, in the reference model's
 /// order.
 pub const INPUT_NAMES: [&str; N_INPUTS] = [
@@ -102,6 +120,9 @@ pub(crate) const POS_Y: usize = 27;
 pub(crate) const ROLL: usize = 28;
 pub(crate) const PITCH: usize = 29;
 pub(crate) const HANDWHEEL_ANGLE: usize = 30;
+/// `wheel_<i>.tyre_defl_x` is at `RELAX + 2 i`, `tyre_defl_y` at
+/// `RELAX + 2 i + 1` (relaxation-length tyre only).
+pub(crate) const RELAX: usize = 31;
 
 // Input indices.
 /// `road_velocity_<i>` is at `ROAD + i`.

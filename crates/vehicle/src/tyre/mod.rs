@@ -27,6 +27,7 @@ mod any;
 mod dugoff;
 mod linear;
 mod pacejka;
+mod relaxation;
 mod slip;
 
 #[cfg(test)]
@@ -36,6 +37,7 @@ pub use any::{AnyTyre, tyre_model_from_params};
 pub use dugoff::DugoffTyre;
 pub use linear::LinearTyre;
 pub use pacejka::{PacejkaTyre, magic_formula};
+pub use relaxation::Relaxation;
 pub use slip::{MAX_SLIP, MIN_NOMINAL_LOAD, regularised_speed, slip_angle, slip_ratio};
 
 /// Kinematic state of one tyre's contact patch, wheel frame.
