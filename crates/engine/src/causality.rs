@@ -5,15 +5,23 @@
 //! through junctions and two-ports; then storage elements one at a time in
 //! preferred integral causality, each propagated; then R elements, each
 //! propagated. A storage element that propagation forces into derivative
-//! causality, a requirement that contradicts an earlier one, and R elements
-//! that had to be assigned arbitrarily (an algebraic loop) are reported as
-//! typed errors that name the culprits.
+//! causality and a requirement that contradicts an earlier one are reported
+//! as typed errors that name the culprits.
+//!
+//! R elements whose causality neither sources nor storage fixed get SCAP's
+//! arbitrary choice (their preferred form) and are recorded in
+//! [`Causality::resistor_choices`]: their equations may form an algebraic
+//! loop, which [`algebraic_loop`](crate::algebraic_loop) solves when it is
+//! linear. Choices that cannot lead to a solvable loop are refused here with
+//! [`ModelError::AlgebraicLoop`]: a nonlinear R chosen arbitrarily, an R
+//! field, a junction structure left open with no element to fix it, and a
+//! nonlinear law that the choice forced into a form it lacks.
 
 use crate::element::ElementKind;
 use crate::error::ModelError;
 use crate::graph::BondGraph;
 use crate::handles::{BondId, NodeId};
-use crate::law::ResistorForm;
+use crate::law::{ResistorForm, ResistorLaw};
 
 /// Which end of a bond imposes its effort (the end *without* the causal
 /// stroke imposes the flow). In 20-sim's drawing the stroke sits at the end
@@ -57,6 +65,19 @@ pub enum Reason {
     },
 }
 
+/// An R element whose causality sources and storage left open, so SCAP
+/// chose it (its preferred form: resistance when the law has it).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ResistorChoice {
+    /// The R element.
+    pub resistor: NodeId,
+    /// Its bond.
+    pub bond: BondId,
+    /// The bonds whose causality the choice settled (its own first), in
+    /// bond order.
+    pub settled: Vec<BondId>,
+}
+
 /// The causality of every bond of a graph that has all-integral causality.
 #[derive(Clone, Debug)]
 pub struct Causality {
@@ -64,6 +85,11 @@ pub struct Causality {
     pub effort_from: Vec<End>,
     /// For each bond, why.
     pub reasons: Vec<Reason>,
+    /// The R elements whose causality was chosen rather than implied, in
+    /// element order (empty for a graph without algebraic loops). Their
+    /// equations may be coupled in an algebraic loop, which compilation
+    /// solves when it is linear ([`Model::algebraic_loops`](crate::Model::algebraic_loops)).
+    pub resistor_choices: Vec<ResistorChoice>,
 }
 
 impl Causality {
@@ -354,9 +380,13 @@ pub fn assign(g: &BondGraph) -> Result<Causality, ModelError> {
         return Err(derivative_error(g, &a, node, b, &derivative));
     }
 
-    // 4. R elements.
+    // 4. R elements. A choice at a linear R may start a linear algebraic
+    // loop that compilation solves; everything else that needs a choice is
+    // refused below with the elements and bonds involved.
+    let mut choices: Vec<ResistorChoice> = Vec::new();
     let mut loop_resistors = Vec::new();
     let mut loop_bonds = Vec::new();
+    let mut nonlinear = Vec::new();
     for (i, el) in g.nodes.iter().enumerate() {
         let node = NodeId::from_index(i);
         let ElementKind::R { law, .. } = &el.kind else {
@@ -370,12 +400,21 @@ pub fn assign(g: &BondGraph) -> Result<Causality, ModelError> {
             a.require(b, node, sets, Reason::Resistor(node), &[])?;
             a.propagate()?;
             loop_resistors.push(el.name.clone());
+            if !matches!(law, ResistorLaw::Linear(_)) {
+                nonlinear.push(el.name.clone());
+            }
             let mut settled: Vec<BondId> = a.log[before..].to_vec();
             settled.sort();
             loop_bonds.extend(settled.iter().map(|k| g.bonds[k.index()].name.clone()));
+            choices.push(ResistorChoice {
+                resistor: node,
+                bond: b,
+                settled,
+            });
         }
     }
     // R fields: every port in resistance causality.
+    let mut refused = !nonlinear.is_empty();
     for (i, el) in g.nodes.iter().enumerate() {
         let node = NodeId::from_index(i);
         if !matches!(el.kind, ElementKind::RField { .. }) {
@@ -396,6 +435,8 @@ pub fn assign(g: &BondGraph) -> Result<Causality, ModelError> {
         }
         if any {
             loop_resistors.push(el.name.clone());
+            nonlinear.push(el.name.clone());
+            refused = true;
         }
     }
     // 5. Junction-structure loops left open (the scan resumes where it
@@ -412,12 +453,15 @@ pub fn assign(g: &BondGraph) -> Result<Causality, ModelError> {
         a.require(b, from, true, Reason::Arbitrary, &[])?;
         a.propagate()?;
         loop_bonds.push(g.bonds[k].name.clone());
+        refused = true;
     }
-    if !loop_bonds.is_empty() {
-        return Err(ModelError::AlgebraicLoop {
-            resistors: loop_resistors,
-            bonds: loop_bonds,
-        });
+    let loop_error = |nonlinear: Vec<String>| ModelError::AlgebraicLoop {
+        resistors: loop_resistors.clone(),
+        bonds: loop_bonds.clone(),
+        nonlinear,
+    };
+    if refused {
+        return Err(loop_error(nonlinear));
     }
 
     // Nonlinear R laws must support the form they got.
@@ -428,6 +472,9 @@ pub fn assign(g: &BondGraph) -> Result<Causality, ModelError> {
                 .iter()
                 .any(|b| a.node_sets_effort(*b, node) != Some(true))
             {
+                if !choices.is_empty() {
+                    return Err(loop_error(vec![el.name.clone()]));
+                }
                 return Err(ModelError::UnsupportedResistorForm {
                     element: el.name.clone(),
                     needed: "conductance (flow = f(effort))",
@@ -440,6 +487,15 @@ pub fn assign(g: &BondGraph) -> Result<Causality, ModelError> {
         };
         if let Some(&b) = a.adj[i].first() {
             let sets = a.node_sets_effort(b, node) == Some(true);
+            let unsupported = matches!(
+                (law.form(), sets),
+                (ResistorForm::Conductance, true) | (ResistorForm::Resistance, false)
+            );
+            if unsupported && !choices.is_empty() {
+                // The choice forced the law into a form it lacks: the loop
+                // it starts is nonlinear anyway.
+                return Err(loop_error(vec![el.name.clone()]));
+            }
             match (law.form(), sets) {
                 (ResistorForm::Conductance, true) => {
                     return Err(ModelError::UnsupportedResistorForm {
@@ -469,6 +525,7 @@ pub fn assign(g: &BondGraph) -> Result<Causality, ModelError> {
             .into_iter()
             .map(|r| r.unwrap_or(Reason::Arbitrary))
             .collect(),
+        resistor_choices: choices,
     })
 }
 

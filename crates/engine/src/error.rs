@@ -209,17 +209,63 @@ pub enum ModelError {
         hint: String,
     },
     /// Resistive elements whose causality is not fixed by sources and
-    /// storage: their equations form an algebraic loop.
+    /// storage, in an algebraic loop that is not solved: one that passes
+    /// through a nonlinear or modulated law (named in `nonlinear`), an R
+    /// field, or a junction structure with no element to fix it. (A loop of
+    /// linear laws is solved at compile time: see
+    /// [`Model::algebraic_loops`](crate::Model::algebraic_loops).)
     #[error(
-        "algebraic loop: R elements {} and bonds {} form a loop with no storage element to break it. Hint: add a small storage element (C or I) in the loop, or merge the resistors",
+        "algebraic loop: R elements {} and bonds {} form a loop with no storage element to break it{}. Hint: add a small storage element (C or I) in the loop, or merge the resistors",
         list(resistors),
-        list(bonds)
+        list(bonds),
+        if nonlinear.is_empty() {
+            String::new()
+        } else {
+            format!(", and the loop is not linear ({} nonlinear or modulated), so it cannot be solved at compile time", list(nonlinear))
+        }
     )]
     AlgebraicLoop {
         /// The R elements involved.
         resistors: Vec<String>,
-        /// The bonds whose causality had to be chosen arbitrarily.
+        /// The bonds whose causality had to be chosen arbitrarily (for a
+        /// nonlinear loop found in the equations: the bonds of the loop).
         bonds: Vec<String>,
+        /// The elements (or signals) whose laws make the loop nonlinear;
+        /// empty when the loop is refused for its structure alone.
+        nonlinear: Vec<String>,
+    },
+    /// A linear algebraic loop whose linear system has no unique solution
+    /// (or is too ill-conditioned to give one to useful accuracy): the
+    /// loop's equations do not fix its variables.
+    #[error(
+        "algebraic loop through {} has a singular linear system (condition number {condition:.3e}, the limit is {limit:.0e}): its equations do not fix {} uniquely. Hint: check the gains of controlled sources in the loop, or add a storage element (C or I) in it",
+        list(elements),
+        list(unknowns)
+    )]
+    SingularLoop {
+        /// The elements (and signals) whose equations form the loop.
+        elements: Vec<String>,
+        /// The loop's unknowns (bond variables `e[bond]`, `f[bond]`).
+        unknowns: Vec<String>,
+        /// The condition number found (infinite for an exactly singular
+        /// system).
+        condition: f64,
+        /// The largest condition number accepted.
+        limit: f64,
+    },
+    /// A linear algebraic loop with more unknowns than the dense solver at
+    /// compile time takes.
+    #[error(
+        "algebraic loop through {} has {unknowns} unknowns, more than the limit of {limit}. Hint: add storage elements (C or I) to break the loop into smaller ones",
+        list(elements)
+    )]
+    LoopTooLarge {
+        /// The elements whose equations form the loop (at most 20 named).
+        elements: Vec<String>,
+        /// The number of unknowns the loop needs.
+        unknowns: usize,
+        /// The limit ([`MAX_LOOP_UNKNOWNS`](crate::MAX_LOOP_UNKNOWNS)).
+        limit: usize,
     },
     /// The signal dependencies (modulation, detectors, functions) form a
     /// cycle, so no evaluation order exists.

@@ -36,6 +36,7 @@
 //! assert_eq!(model.state_names(), ["L.p", "C.q"]);
 //! ```
 
+mod algebraic_loop;
 mod bond;
 mod builder;
 pub mod builtin;
@@ -58,9 +59,10 @@ mod program;
 mod signal;
 pub mod source;
 
+pub use algebraic_loop::{MAX_LOOP_CONDITION, MAX_LOOP_UNKNOWNS, SolvedLoop};
 pub use bond::{Bond, PortRef};
 pub use builder::GraphBuilder;
-pub use causality::{Causality, End, Reason};
+pub use causality::{Causality, End, Reason, ResistorChoice};
 pub use element::{Element, ElementKind, Modulus};
 pub use equations::{StateInfo, StateKind};
 pub use error::{BuildError, ModelError};

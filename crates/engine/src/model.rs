@@ -3,6 +3,7 @@
 
 use std::sync::Arc;
 
+use crate::algebraic_loop::{self, SolvedLoop};
 use crate::causality::{self, Causality};
 use crate::element::ElementKind;
 use crate::equations::{self, EquationSet, StateInfo, StateKind};
@@ -57,6 +58,7 @@ pub(crate) struct ModelInner {
     pub all: Program,
     pub inputs: Vec<SignalInfo>,
     pub outputs: Vec<SignalInfo>,
+    pub loops: Vec<SolvedLoop>,
 }
 
 /// A compiled bond-graph model. Cheap to clone (shared).
@@ -136,7 +138,8 @@ impl Model {
     pub fn new(graph: BondGraph) -> Result<Model, ModelError> {
         validate(&graph)?;
         let causality = causality::assign(&graph)?;
-        let eq = equations::derive(&graph, &causality)?;
+        let mut eq = equations::derive(&graph, &causality)?;
+        let loops = algebraic_loop::solve(&graph, &causality, &mut eq)?;
         let rhs = program::compile(&eq, &eq.dx)?;
         let out_roots: Vec<usize> = eq.outputs.iter().map(|s| eq.signal(*s)).collect();
         let out = program::compile(&eq, &out_roots)?;
@@ -179,6 +182,7 @@ impl Model {
                 all,
                 inputs,
                 outputs,
+                loops,
             }),
             native: None,
         })
@@ -191,6 +195,41 @@ impl Model {
     /// The causality of every bond.
     pub fn causality(&self) -> &Causality {
         &self.inner.causality
+    }
+    /// The linear algebraic loops that compilation solved (empty for most
+    /// models): which R elements, elements and bonds, the unknowns it was
+    /// torn at, and its condition number. See
+    /// [`SolvedLoop`] and docs/architecture.md, "Algebraic loops".
+    ///
+    /// ```
+    /// use bondsim_engine::{BondGraph, ResistorLaw, StorageLaw};
+    /// // Se - R1 - (R2 || (R3 - C)): the source sees R1 in series with R2
+    /// // in parallel with the R3-C branch; no storage element fixes the
+    /// // causality of R1 and R2, an algebraic loop.
+    /// let mut g = BondGraph::new();
+    /// let v = g.se("V", 10.0).unwrap();
+    /// let s1 = g.one("s1").unwrap();
+    /// let n = g.zero("n").unwrap();
+    /// let s2 = g.one("s2").unwrap();
+    /// let r1 = g.resistor("R1", ResistorLaw::resistance(1.0)).unwrap();
+    /// let r2 = g.resistor("R2", ResistorLaw::resistance(4.0)).unwrap();
+    /// let r3 = g.resistor("R3", ResistorLaw::resistance(2.0)).unwrap();
+    /// let c = g.compliance("C", StorageLaw::compliance(1e-3), "C").unwrap();
+    /// for (a, b) in [(v, s1), (s1, r1), (s1, n), (n, r2), (n, s2), (s2, r3), (s2, c)] {
+    ///     g.bond(a, b).unwrap();
+    /// }
+    /// let model = g.compile().unwrap();
+    /// let loops = model.algebraic_loops();
+    /// assert_eq!(loops.len(), 1);
+    /// assert_eq!(loops[0].resistors, ["R1", "R2"]);
+    /// // The capacitor charges towards the Thevenin voltage V R2 / (R1 + R2)
+    /// // through R3 + R1 || R2: at q = 0, dq/dt = 8 V / 2.8 ohm.
+    /// let mut dx = [0.0];
+    /// model.evaluator().derivatives(0.0, &[0.0], &[], &mut dx);
+    /// assert!((dx[0] - 8.0 / 2.8).abs() < 1e-12);
+    /// ```
+    pub fn algebraic_loops(&self) -> &[SolvedLoop] {
+        &self.inner.loops
     }
     /// All states: energy states first (in element order), then auxiliary
     /// states.

@@ -218,6 +218,22 @@ impl Printer<'_> {
 }
 
 impl Model {
+    /// One comment line per algebraic loop solved at compile time: the
+    /// printed equations of its quantities are the explicit solution.
+    fn loop_notes(&self) -> Vec<String> {
+        self.algebraic_loops()
+            .iter()
+            .enumerate()
+            .map(|(i, l)| {
+                format!(
+                    "algebraic loop {}: {}; solved at compile time, so its quantities below are printed as their explicit solution",
+                    i + 1,
+                    l.summary(),
+                )
+            })
+            .collect()
+    }
+
     fn print(&self, style: Style) -> Vec<(String, String)> {
         let eq = &self.inner.eq;
         let mut roots = eq.dx.clone();
@@ -279,6 +295,9 @@ impl Model {
     /// and the outputs.
     pub fn equations_text(&self) -> String {
         let mut s = String::new();
+        for line in self.loop_notes() {
+            s.push_str(&format!("# {line}\n"));
+        }
         for (l, r) in self.print(Style::Text) {
             s.push_str(&format!("{l} = {r}\n"));
         }
@@ -294,8 +313,12 @@ impl Model {
     /// `\usepackage{amsmath}`.
     pub fn equations_latex(&self) -> String {
         let mut s = String::from(
-            "% bondsim model equations --latex: needs \\usepackage{amsmath}\n{\\allowdisplaybreaks\n\\begin{align*}\n",
+            "% bondsim model equations --latex: needs \\usepackage{amsmath}\n",
         );
+        for line in self.loop_notes() {
+            s.push_str(&format!("% {line}\n"));
+        }
+        s.push_str("{\\allowdisplaybreaks\n\\begin{align*}\n");
         for (l, r) in self.print(Style::Latex) {
             let lines = break_lines(&r, 160);
             s.push_str(&format!("{l} &= {}", lines[0]));

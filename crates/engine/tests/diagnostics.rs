@@ -1,5 +1,6 @@
 //! Causal problems produce typed errors that name the culprits.
 
+use bondsim_engine::builtin::Quadratic;
 use bondsim_engine::{BondGraph, End, ModelError, ResistorLaw, StorageLaw};
 
 #[test]
@@ -72,37 +73,60 @@ fn two_effort_sources_on_a_zero_junction_conflict() {
     assert!(elements.contains(&"battery_b".to_string()), "{elements:?}");
 }
 
-/// A resistor network between an effort and a flow source whose resistors
-/// are not fixed by either: the classic algebraic loop.
+/// A resistor network between two effort sources whose resistors are not
+/// fixed by either: the classic algebraic loop. With a nonlinear resistor
+/// in it the loop is not solved, and the diagnostic names the resistors,
+/// the bonds and the nonlinear law (the linear version is solved: see
+/// tests/algebraic_loops.rs).
 #[test]
-fn resistor_network_between_sources_is_an_algebraic_loop() {
+fn nonlinear_resistor_network_between_sources_is_an_algebraic_loop() {
     // Se -> 1 -> (R1) ; 1 -> 0 -> (R2), 0 -> 1b -> (R3), 1b -> Se2
-    let mut g = BondGraph::new();
-    let s1 = g.se("source_a", 1.0).unwrap();
-    let j1 = g.one("j1").unwrap();
-    let r1 = g.resistor("r1", ResistorLaw::Linear(1.0)).unwrap();
-    let j0 = g.zero("j0").unwrap();
-    let r2 = g.resistor("r2", ResistorLaw::Linear(2.0)).unwrap();
-    let j2 = g.one("j2").unwrap();
-    let r3 = g.resistor("r3", ResistorLaw::Linear(3.0)).unwrap();
-    let s2 = g.se("source_b", 2.0).unwrap();
-    g.bond(s1, j1).unwrap();
-    g.bond(j1, r1).unwrap();
-    g.bond(j1, j0).unwrap();
-    g.bond(j0, r2).unwrap();
-    g.bond(j0, j2).unwrap();
-    g.bond(j2, r3).unwrap();
-    g.bond(s2, j2).unwrap();
-    let err = g.compile().unwrap_err();
-    let ModelError::AlgebraicLoop { resistors, bonds } = &err else {
-        panic!("expected algebraic loop, got {err}");
-    };
-    assert!(!resistors.is_empty());
-    for r in resistors {
-        assert!(["r1", "r2", "r3"].contains(&r.as_str()), "{r}");
+    for nonlinear_at in ["r1", "r2", "r3"] {
+        let mut g = BondGraph::new();
+        let law = |name: &str| {
+            if name == nonlinear_at {
+                Quadratic::new(0.5).unwrap().into_law()
+            } else {
+                ResistorLaw::Linear(2.0)
+            }
+        };
+        let s1 = g.se("source_a", 1.0).unwrap();
+        let j1 = g.one("j1").unwrap();
+        let r1 = g.resistor("r1", law("r1")).unwrap();
+        let j0 = g.zero("j0").unwrap();
+        let r2 = g.resistor("r2", law("r2")).unwrap();
+        let j2 = g.one("j2").unwrap();
+        let r3 = g.resistor("r3", law("r3")).unwrap();
+        let s2 = g.se("source_b", 2.0).unwrap();
+        g.bond(s1, j1).unwrap();
+        g.bond(j1, r1).unwrap();
+        g.bond(j1, j0).unwrap();
+        g.bond(j0, r2).unwrap();
+        g.bond(j0, j2).unwrap();
+        g.bond(j2, r3).unwrap();
+        g.bond(s2, j2).unwrap();
+        let err = g.compile().unwrap_err();
+        let ModelError::AlgebraicLoop {
+            resistors,
+            bonds,
+            nonlinear,
+        } = &err
+        else {
+            panic!("expected algebraic loop, got {err}");
+        };
+        assert!(!resistors.is_empty());
+        for r in resistors {
+            assert!(["r1", "r2", "r3"].contains(&r.as_str()), "{r}");
+        }
+        assert!(!bonds.is_empty());
+        assert_eq!(nonlinear, &[nonlinear_at], "{err}");
+        let text = err.to_string();
+        assert!(text.contains("algebraic loop"), "{text}");
+        assert!(
+            text.contains(&format!("`{nonlinear_at}` nonlinear or modulated")),
+            "{text}"
+        );
     }
-    assert!(!bonds.is_empty());
-    assert!(err.to_string().contains("algebraic loop"));
 }
 
 #[test]

@@ -713,9 +713,15 @@ fn causal_problems_name_file_and_line() {
     assert!(e.to_string().contains("Hint"), "{e}");
 
     let e = bad_file("algebraic_loop.toml");
-    let FormatErrorKind::Model(ModelError::AlgebraicLoop { resistors, .. }) = e.kind() else {
+    let FormatErrorKind::Model(ModelError::AlgebraicLoop {
+        resistors,
+        nonlinear,
+        ..
+    }) = e.kind()
+    else {
         panic!("{e}")
     };
+    assert_eq!(nonlinear, &["r2"], "{e}");
     let first = &resistors[0];
     let line = 16 + ["r1", "r2", "r3"].iter().position(|r| r == first).unwrap();
     assert_eq!(e.line(), Some(line));

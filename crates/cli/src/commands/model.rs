@@ -193,10 +193,35 @@ struct Info {
     inputs: Vec<SignalRow>,
     outputs: Vec<SignalRow>,
     causality: CausalityRow,
+    /// The linear algebraic loops solved at compile time (empty for most
+    /// models).
+    algebraic_loops: Vec<LoopRow>,
     elements: usize,
     bonds: usize,
     tape_ops: usize,
 }
+
+/// One algebraic loop of `model info` (see `bondsim_engine::SolvedLoop`).
+#[derive(Debug, Serialize)]
+struct LoopRow {
+    /// The R elements whose equations are in the loop.
+    resistors: Vec<String>,
+    /// Every element (then signal) whose equations are in the loop.
+    elements: Vec<String>,
+    /// The bonds whose effort or flow is in the loop.
+    bonds: Vec<String>,
+    /// The variables the loop was torn at: the unknowns of its system.
+    unknowns: Vec<String>,
+    /// The number of loop equations replaced by their explicit solution.
+    equations: usize,
+    /// Condition number of the loop's linear system.
+    condition: f64,
+    /// How the loop was solved.
+    method: &'static str,
+}
+
+/// What `model info` says of how a loop is solved.
+const LOOP_METHOD: &str = "linear, solved at compile time: torn at its unknowns, the system (I - M) z = B v + c solved by LU decomposition with partial pivoting, every loop quantity replaced by its explicit solution (docs/architecture.md, \"Algebraic loops\")";
 
 #[derive(Debug, Serialize)]
 struct StateRow {
@@ -220,6 +245,9 @@ struct CausalityRow {
     from_storage: usize,
     propagated: usize,
     pinned: usize,
+    /// Bonds whose causality was chosen at an R element that sources and
+    /// storage left open (the start of an algebraic loop).
+    chosen_at_resistors: usize,
 }
 
 impl Info {
@@ -259,7 +287,21 @@ impl Info {
                 from_storage: count(|r| matches!(r, Reason::Storage(_))),
                 propagated: count(|r| matches!(r, Reason::Propagated { .. })),
                 pinned: count(|r| matches!(r, Reason::Pin)),
+                chosen_at_resistors: count(|r| matches!(r, Reason::Resistor(_))),
             },
+            algebraic_loops: model
+                .algebraic_loops()
+                .iter()
+                .map(|l| LoopRow {
+                    resistors: l.resistors.clone(),
+                    elements: l.elements.clone(),
+                    bonds: l.bonds.clone(),
+                    unknowns: l.unknowns.clone(),
+                    equations: l.equations,
+                    condition: l.condition,
+                    method: LOOP_METHOD,
+                })
+                .collect(),
             elements: model.graph().element_count(),
             bonds: model.graph().bond_count(),
             tape_ops: model.op_count(),
@@ -282,17 +324,45 @@ impl Info {
         let c = &self.causality;
         writeln!(
             out,
-            "causality: integral, all {} bonds assigned ({} from sources, {} from storage, {} propagated{}); no derivative causality, no algebraic loop",
+            "causality: integral, all {} bonds assigned ({} from sources, {} from storage, {}{} propagated{}); no derivative causality, {}",
             c.bonds,
             c.from_sources,
             c.from_storage,
+            if c.chosen_at_resistors > 0 {
+                format!("{} chosen at R elements, ", c.chosen_at_resistors)
+            } else {
+                String::new()
+            },
             c.propagated,
             if c.pinned > 0 {
                 format!(", {} pinned by hand", c.pinned)
             } else {
                 String::new()
+            },
+            match self.algebraic_loops.len() {
+                0 => "no algebraic loop".to_string(),
+                1 => "1 linear algebraic loop, solved".to_string(),
+                n => format!("{n} linear algebraic loops, solved"),
             }
         )?;
+        for (i, l) in self.algebraic_loops.iter().enumerate() {
+            writeln!(
+                out,
+                "algebraic loop {}: R elements {}; {} unknown(s) {}; {} equations, condition number {:.3}",
+                i + 1,
+                names(&l.resistors),
+                l.unknowns.len(),
+                names(&l.unknowns),
+                l.equations,
+                l.condition
+            )?;
+            writeln!(out, "  elements: {}", names(&l.elements))?;
+            writeln!(out, "  bonds: {}", names(&l.bonds))?;
+            writeln!(
+                out,
+                "  solved at compile time: torn at the unknowns, their linear system solved by LU decomposition with partial pivoting, every loop quantity replaced by its explicit solution"
+            )?;
+        }
         writeln!(
             out,
             "states: {} ({} energy, {} auxiliary)",
@@ -335,6 +405,21 @@ impl Info {
 /// Widest column of `model info`'s tables, characters; longer entries are
 /// printed whole and push the rest of their line right.
 const MAX_COLUMN: usize = 60;
+
+/// Names joined by ", ", the first 12 and then how many more.
+fn names(v: &[String]) -> String {
+    const SHOWN: usize = 12;
+    let mut s = v
+        .iter()
+        .take(SHOWN)
+        .map(String::as_str)
+        .collect::<Vec<_>>()
+        .join(", ");
+    if v.len() > SHOWN {
+        s.push_str(&format!(" and {} more", v.len() - SHOWN));
+    }
+    s
+}
 
 /// `s` followed by spaces up to `width` characters.
 fn pad(s: &str, width: usize) -> String {

@@ -252,8 +252,12 @@ impl ModelFile {
             ModelError::CausalConflict { at, elements, .. } => {
                 el(at).or_else(|| elements.iter().find_map(|n| el(n)))
             }
-            ModelError::DerivativeCausality { elements, .. } => elements.iter().find_map(|n| el(n)),
-            ModelError::AlgebraicLoop { resistors, bonds } => resistors
+            ModelError::DerivativeCausality { elements, .. }
+            | ModelError::SingularLoop { elements, .. }
+            | ModelError::LoopTooLarge { elements, .. } => elements.iter().find_map(|n| el(n)),
+            ModelError::AlgebraicLoop {
+                resistors, bonds, ..
+            } => resistors
                 .iter()
                 .find_map(|n| el(n))
                 .or_else(|| bonds.iter().find_map(|n| bond(n))),
