@@ -261,7 +261,7 @@ fn a_nonlinear_loop_is_refused_naming_the_culprits() {
     let err = stderr(&o);
     assert!(err.contains("algebraic loop: R elements"), "{err}");
     assert!(err.contains("`Rp2` nonlinear or modulated"), "{err}");
-    assert!(err.contains("nonlinear_ladder.toml:"), "{err}");
+    assert!(err.contains("nonlinear_ladder.toml:55:7: elements.Rp2:"), "{err}");
     let o = bondsim(&["simulate", &f, "--out", &dir.join("out").display().to_string()]);
     assert!(!o.status.success());
     assert!(stderr(&o).contains("`Rp2` nonlinear or modulated"), "{}", stderr(&o));

@@ -204,8 +204,8 @@ impl Model {
     /// ```
     /// use bondsim_engine::{BondGraph, ResistorLaw, StorageLaw};
     /// // Se - R1 - (R2 || (R3 - C)): the source sees R1 in series with R2
-    /// // in parallel with the R3-C branch; no storage element fixes the
-    /// // causality of R1 and R2, an algebraic loop.
+    /// // in parallel with the R3-C branch; neither the source nor the
+    /// // capacitor fixes the causality of the resistors: an algebraic loop.
     /// let mut g = BondGraph::new();
     /// let v = g.se("V", 10.0).unwrap();
     /// let s1 = g.one("s1").unwrap();
@@ -221,7 +221,7 @@ impl Model {
     /// let model = g.compile().unwrap();
     /// let loops = model.algebraic_loops();
     /// assert_eq!(loops.len(), 1);
-    /// assert_eq!(loops[0].resistors, ["R1", "R2"]);
+    /// assert_eq!(loops[0].resistors, ["R1", "R2", "R3"]);
     /// // The capacitor charges towards the Thevenin voltage V R2 / (R1 + R2)
     /// // through R3 + R1 || R2: at q = 0, dq/dt = 8 V / 2.8 ohm.
     /// let mut dx = [0.0];

@@ -722,9 +722,10 @@ fn causal_problems_name_file_and_line() {
         panic!("{e}")
     };
     assert_eq!(nonlinear, &["r2"], "{e}");
-    let first = &resistors[0];
-    let line = 16 + ["r1", "r2", "r3"].iter().position(|r| r == first).unwrap();
-    assert_eq!(e.line(), Some(line));
+    assert!(resistors.iter().any(|r| r == "r1"), "{e}");
+    // Located at the law that makes the loop nonlinear: r2, line 17.
+    assert_eq!(e.line(), Some(17));
+    assert_eq!(e.item(), "elements.r2");
 
     // Two effort sources on a 0-junction: a conflict at the junction.
     let e = bad(

@@ -282,6 +282,7 @@ fn a_fair_fraction_of_random_graphs_compile() {
     let total = 400;
     let (mut compiled, mut with_states, mut with_sources, mut with_r) = (0, 0, 0, 0);
     let mut nonlinear = 0;
+    let mut with_loops = 0;
     for _ in 0..total {
         let (root_zero, steps) = strategy.new_tree(&mut runner).unwrap().current();
         let g = build(root_zero, &steps);
@@ -301,12 +302,16 @@ fn a_fair_fraction_of_random_graphs_compile() {
                     .iter()
                     .any(|p| n.starts_with(p))
             }));
+            with_loops += usize::from(!model.algebraic_loops().is_empty());
             check_balance(&model, &[0.3, -0.7, 0.9, 0.1], &[0.5, -0.9]).unwrap();
         }
     }
     println!(
-        "{compiled}/{total} compiled; {with_states} with states, {with_sources} with sources, {with_r} with R, {nonlinear} with nonlinear laws"
+        "{compiled}/{total} compiled; {with_states} with states, {with_sources} with sources, {with_r} with R, {nonlinear} with nonlinear laws, {with_loops} with solved algebraic loops"
     );
+    // Linear algebraic loops are solved, and their solutions are held to
+    // the same power balance.
+    assert!(with_loops > 5, "only {with_loops} graphs with solved loops");
     assert!(compiled > 0);
     // About a third compile; the rest are rejected with a diagnostic
     // (derivative causality, algebraic loops, conflicts).

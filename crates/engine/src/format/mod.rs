@@ -255,10 +255,14 @@ impl ModelFile {
             ModelError::DerivativeCausality { elements, .. }
             | ModelError::SingularLoop { elements, .. }
             | ModelError::LoopTooLarge { elements, .. } => elements.iter().find_map(|n| el(n)),
+            // At the law that makes the loop nonlinear, if any.
             ModelError::AlgebraicLoop {
-                resistors, bonds, ..
-            } => resistors
+                resistors,
+                bonds,
+                nonlinear,
+            } => nonlinear
                 .iter()
+                .chain(resistors)
                 .find_map(|n| el(n))
                 .or_else(|| bonds.iter().find_map(|n| bond(n))),
             ModelError::SignalLoop { names } => names
