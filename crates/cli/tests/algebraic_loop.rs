@@ -155,7 +155,10 @@ fn the_ladder_step_response_matches_the_thevenin_closed_form() {
     let mut worst_res = 0.0f64;
     for k in 0..t.len() {
         let exact = p[k] * p[k] / (2.0 * L) + q[k] * q[k] / (2.0 * C);
-        assert!((hh[k] - exact).abs() < 1e-12 * (1.0 + exact), "H at row {k}");
+        assert!(
+            (hh[k] - exact).abs() < 1e-12 * (1.0 + exact),
+            "H at row {k}"
+        );
         assert!((ps[k] - V * i_src[k]).abs() < 1e-12 * (1.0 + ps[k].abs()));
         assert!(pd[k] > 0.0);
         worst_res = worst_res.max(res[k].abs());
@@ -179,7 +182,10 @@ fn model_info_names_the_loop_its_elements_and_how_it_was_solved() {
         text.contains("algebraic loop 1: R elements Rs1, Rp1, Rs2, Rp2, Rs3, Rp3; 3 unknown(s) e[Rs1], e[Rs2], e[Rs3]"),
         "{text}"
     );
-    assert!(text.contains("LU decomposition with partial pivoting"), "{text}");
+    assert!(
+        text.contains("LU decomposition with partial pivoting"),
+        "{text}"
+    );
     assert!(text.contains("  elements: s1, Rs1, p1, Rp1"), "{text}");
 
     let o = bondsim(&["model", "info", &example("resistor_ladder.toml"), "--json"]);
@@ -238,7 +244,10 @@ fn equations_print_the_loop_note() {
     let o = bondsim(&["model", "equations", &example("resistor_ladder.toml")]);
     assert!(o.status.success(), "{}", stderr(&o));
     let text = stdout(&o);
-    assert!(text.starts_with("# algebraic loop 1: R elements `Rs1`"), "{text}");
+    assert!(
+        text.starts_with("# algebraic loop 1: R elements `Rs1`"),
+        "{text}"
+    );
     assert!(text.contains("d/dt C.q = "), "{text}");
 }
 
@@ -261,8 +270,20 @@ fn a_nonlinear_loop_is_refused_naming_the_culprits() {
     let err = stderr(&o);
     assert!(err.contains("algebraic loop: R elements"), "{err}");
     assert!(err.contains("`Rp2` nonlinear or modulated"), "{err}");
-    assert!(err.contains("nonlinear_ladder.toml:55:7: elements.Rp2:"), "{err}");
-    let o = bondsim(&["simulate", &f, "--out", &dir.join("out").display().to_string()]);
+    assert!(
+        err.contains("nonlinear_ladder.toml:55:7: elements.Rp2:"),
+        "{err}"
+    );
+    let o = bondsim(&[
+        "simulate",
+        &f,
+        "--out",
+        &dir.join("out").display().to_string(),
+    ]);
     assert!(!o.status.success());
-    assert!(stderr(&o).contains("`Rp2` nonlinear or modulated"), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("`Rp2` nonlinear or modulated"),
+        "{}",
+        stderr(&o)
+    );
 }

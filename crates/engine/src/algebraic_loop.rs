@@ -122,7 +122,7 @@ impl Ctx<'_> {
         if q < 2 * nb {
             let b = BondId::from_index(q / 2);
             let setter = self.c.effort_setter(self.g, b);
-            if q % 2 == 0 {
+            if q.is_multiple_of(2) {
                 Owner::Node(setter)
             } else {
                 Owner::Node(self.g.bonds[b.index()].other(setter))
@@ -367,29 +367,25 @@ fn solve_one(
     // Every non-torn quantity as a combination of (unknowns, outside, 1),
     // in dependency order; then each torn equation's right-hand side.
     let mut rows = vec![0.0f64; n * w];
-    let row_of = |i: usize,
-                  rows: &[f64],
-                  member: &[u32],
-                  torn: &[bool],
-                  tear_index: &[usize]|
-     -> Vec<f64> {
-        let (terms, c) = terms_of(comp[i]);
-        let mut r = vec![0.0f64; w];
-        r[w - 1] = c;
-        for &(coef, d) in terms {
-            match local(d, member) {
-                Some(j) if torn[j] => r[tear_index[j]] += coef,
-                Some(j) => {
-                    let src = &rows[j * w..(j + 1) * w];
-                    for (a, b) in r.iter_mut().zip(src) {
-                        *a += coef * b;
+    let row_of =
+        |i: usize, rows: &[f64], member: &[u32], torn: &[bool], tear_index: &[usize]| -> Vec<f64> {
+            let (terms, c) = terms_of(comp[i]);
+            let mut r = vec![0.0f64; w];
+            r[w - 1] = c;
+            for &(coef, d) in terms {
+                match local(d, member) {
+                    Some(j) if torn[j] => r[tear_index[j]] += coef,
+                    Some(j) => {
+                        let src = &rows[j * w..(j + 1) * w];
+                        for (a, b) in r.iter_mut().zip(src) {
+                            *a += coef * b;
+                        }
                     }
+                    None => r[m + outside_index[&d]] += coef,
                 }
-                None => r[m + outside_index[&d]] += coef,
             }
-        }
-        r
-    };
+            r
+        };
     for &i in &post {
         if torn[i] {
             continue;
@@ -417,8 +413,8 @@ fn solve_one(
         return Err(singular(f64::INFINITY));
     };
     let condition = lu.condition(&a);
-    // `!(<=)` so that a NaN is refused too.
-    if !(condition <= MAX_LOOP_CONDITION) {
+    // A NaN is refused too.
+    if condition.is_nan() || condition > MAX_LOOP_CONDITION {
         return Err(singular(condition));
     }
     lu.solve_in_place(&mut rhs, k + 1);
@@ -651,7 +647,10 @@ mod tests {
         let lu = Lu::new(&a, 2).unwrap();
         let mut b = [10.0, 12.0];
         lu.solve_in_place(&mut b, 1);
-        assert!((b[0] - 1.0).abs() < 1e-15 && (b[1] - 2.0).abs() < 1e-15, "{b:?}");
+        assert!(
+            (b[0] - 1.0).abs() < 1e-15 && (b[1] - 2.0).abs() < 1e-15,
+            "{b:?}"
+        );
         assert!(lu.condition(&a) > 1.0);
         // The identity is perfectly conditioned.
         let id = [1.0, 0.0, 0.0, 1.0];

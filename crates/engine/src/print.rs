@@ -312,9 +312,8 @@ impl Model {
     /// `\cdot`, escaped specials), so the result compiles with
     /// `\usepackage{amsmath}`.
     pub fn equations_latex(&self) -> String {
-        let mut s = String::from(
-            "% bondsim model equations --latex: needs \\usepackage{amsmath}\n",
-        );
+        let mut s =
+            String::from("% bondsim model equations --latex: needs \\usepackage{amsmath}\n");
         for line in self.loop_notes() {
             s.push_str(&format!("% {line}\n"));
         }
