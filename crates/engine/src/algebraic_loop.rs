@@ -187,29 +187,31 @@ pub(crate) fn solve(
         .flat_map(|ch| [eq.effort(ch.bond), eq.flow(ch.bond)])
         .collect();
     let components = strongly_connected(&eq.defs, &seeds);
+    let mut is_seed = vec![false; eq.defs.len()];
+    for q in &seeds {
+        is_seed[*q] = true;
+    }
     // The R outputs a choice made: the preferred tears.
-    let choice_outputs: Vec<Q> = c
-        .resistor_choices
-        .iter()
-        .map(|ch| {
-            if c.effort_setter(g, ch.bond) == ch.resistor {
-                eq.effort(ch.bond)
-            } else {
-                eq.flow(ch.bond)
-            }
-        })
-        .collect();
+    let mut preferred = vec![false; eq.defs.len()];
+    for ch in &c.resistor_choices {
+        let q = if c.effort_setter(g, ch.bond) == ch.resistor {
+            eq.effort(ch.bond)
+        } else {
+            eq.flow(ch.bond)
+        };
+        preferred[q] = true;
+    }
     let mut solved = Vec::new();
     let mut member = vec![u32::MAX; eq.defs.len()];
     for comp in components {
-        if !comp.iter().any(|q| seeds.contains(q)) {
+        if !comp.iter().any(|q| is_seed[*q]) {
             // A cycle through signals alone: ordering reports it.
             continue;
         }
         let new_defs;
         {
             let ctx = Ctx { g, c, eq };
-            let (loop_, defs) = solve_one(&ctx, &comp, &choice_outputs, &mut member)?;
+            let (loop_, defs) = solve_one(&ctx, &comp, &preferred, &mut member)?;
             solved.push(loop_);
             new_defs = defs;
         }
@@ -225,12 +227,13 @@ pub(crate) fn solve(
 
 /// Solves one loop (`comp`, the quantities of a strongly connected
 /// component): returns its description and the new definition of each of
-/// its quantities, in `comp`'s order. `member` is all `u32::MAX` on entry
-/// and is filled with local indices.
+/// its quantities, in `comp`'s order. `preferred` marks the quantities to
+/// tear first (the outputs of the chosen R elements); `member` is all
+/// `u32::MAX` on entry and is filled with local indices.
 fn solve_one(
     ctx: &Ctx<'_>,
     comp: &[Q],
-    preferred: &[Q],
+    preferred: &[bool],
     member: &mut [u32],
 ) -> Result<(SolvedLoop, Vec<Def>), ModelError> {
     let defs = &ctx.eq.defs;
@@ -277,10 +280,8 @@ fn solve_one(
     // then no longer followed).
     let mut torn = vec![false; n];
     let mut tears: Vec<usize> = Vec::new();
-    for &q in preferred {
-        if let Some(i) = local(q, member)
-            && !torn[i]
-        {
+    for (i, &q) in comp.iter().enumerate() {
+        if preferred[q] {
             torn[i] = true;
             tears.push(i);
         }

@@ -624,3 +624,40 @@ fn a_nonlinear_storage_law_outside_the_loop_feeds_it() {
         );
     }
 }
+
+#[test]
+fn independent_loops_are_found_and_solved_separately() {
+    // Two dividers V - R1 - (R2 || L) in one graph, with other values.
+    let mut g = BondGraph::new();
+    let mut want = Vec::new();
+    for (tag, v, r1, r2, l) in [("a", 10.0, 2.0, 3.0, 0.25), ("b", 5.0, 1.0, 9.0, 2.0)] {
+        let src = g.se(&format!("V_{tag}"), v).unwrap();
+        let s = g.one(&format!("s_{tag}")).unwrap();
+        let n = g.zero(&format!("n_{tag}")).unwrap();
+        let ra = g
+            .resistor(&format!("R1_{tag}"), ResistorLaw::resistance(r1))
+            .unwrap();
+        let rb = g
+            .resistor(&format!("R2_{tag}"), ResistorLaw::resistance(r2))
+            .unwrap();
+        let ll = g
+            .inertia(&format!("L_{tag}"), StorageLaw::inertance(l), "Wb")
+            .unwrap();
+        for (a, b) in [(src, s), (s, ra), (s, n), (n, rb), (n, ll)] {
+            g.bond(a, b).unwrap();
+        }
+        want.push((v * r2 / (r1 + r2), r1 * r2 / (r1 + r2), l));
+    }
+    let model = g.compile().unwrap();
+    let loops = model.algebraic_loops();
+    assert_eq!(loops.len(), 2, "{loops:?}");
+    assert_eq!(loops[0].resistors, ["R1_a", "R2_a"]);
+    assert_eq!(loops[1].resistors, ["R1_b", "R2_b"]);
+    let x = [0.4, -1.0];
+    let mut dx = [0.0; 2];
+    model.evaluator().derivatives(0.0, &x, &[], &mut dx);
+    for (i, (vt, rt, l)) in want.iter().enumerate() {
+        let w = vt - rt * x[i] / l;
+        assert!(close(dx[i], w, 1e-14), "{i}: {} vs {w}", dx[i]);
+    }
+}
