@@ -196,6 +196,71 @@ fn a_steer_step_at_standstill_leaves_the_car_standing() {
     }
 }
 
+/// A sustained force at rest: drive torque +100 N m on the front wheels and
+/// -100 N m on the rear ones (no net force on the car, 312 N in each
+/// tyre). The default tyre can only carry a force by slipping, so its
+/// wheels turn for ever; the carcass deflects by F / k and holds.
+#[test]
+fn a_sustained_tyre_force_at_rest_is_held_by_the_carcass() {
+    let torque = |car: &Vehicle| {
+        let n = car.model().inputs().len();
+        let idx: Vec<(usize, f64)> = Corner::ALL
+            .iter()
+            .map(|c| {
+                let i = car
+                    .input_index(&format!("drive_torque_{}", c.tag()))
+                    .unwrap();
+                (i, if c.is_front() { 100.0 } else { -100.0 })
+            })
+            .collect();
+        move |_t: f64| {
+            let mut u = vec![0.0; n];
+            for &(i, v) in &idx {
+                u[i] = v;
+            }
+            u
+        }
+    };
+    let mut spin = Vec::new();
+    for (car, label) in [
+        (default_car(), "default"),
+        (relaxed(TyreModelKind::Linear), "relaxation"),
+    ] {
+        let mut x = car.static_state(0.0);
+        let mut ev = car.evaluator();
+        let i_w = car.state_index("wheel_fl.spin_inertia.p").unwrap();
+        let jw = car.params().wheel.spin_inertia;
+        let mut angle = 0.0;
+        let mut angle_at_10 = 0.0;
+        common::rk4(&mut ev, &mut x, 0.0, 1e-3, 20_000, torque(&car), |t, xs| {
+            angle += xs[i_w] / jw * 1e-3;
+            if (t - 10.0).abs() < 0.5e-3 {
+                angle_at_10 = angle;
+            }
+            true
+        });
+        let turned = angle - angle_at_10;
+        eprintln!(
+            "{label}: front-left wheel turned {turned:.3e} rad from 10 to 20 s (omega {:.2e} rad/s)",
+            x[i_w] / jw
+        );
+        if label == "relaxation" {
+            let p = car.params();
+            let k = Relaxation::new(p).stiffness_long(p.nominal_load_front());
+            let defl = x[car.state_index("wheel_fl.tyre_defl_x").unwrap()];
+            let force = 100.0 / p.wheel.radius;
+            eprintln!(
+                "  carcass deflection {defl:.4e} m against F / k = {:.4e} m",
+                force / k
+            );
+            assert!((defl - force / k).abs() < 0.02 * force / k, "{defl}");
+        }
+        spin.push(turned);
+    }
+    assert!(spin[0] > 0.1, "the default tyre slips: {}", spin[0]);
+    assert!(spin[1].abs() < 1e-4, "the carcass holds: {}", spin[1]);
+}
+
 /// Yaw rate of a run with a 30 deg hand-wheel ramp over `ramp` s at 12.5 m/s.
 fn cornering(car: &Vehicle, ramp: f64, duration: f64, h: f64) -> Vec<(f64, f64)> {
     let mut x = car.static_state(12.5);
