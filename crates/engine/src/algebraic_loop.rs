@@ -83,8 +83,8 @@ pub struct SolvedLoop {
 }
 
 impl SolvedLoop {
-    /// A one-line description: `R elements `R1`, `R2`: 2 unknowns (e[R1],
-    /// f[R2]), 9 equations, condition number 3.2`.
+    /// A one-line description, e.g. ``R elements `R1`, `R2`: 1 unknown(s)
+    /// (e[R1]), 6 equations, condition number 1.000``.
     pub fn summary(&self) -> String {
         format!(
             "R elements {}: {} unknown(s) ({}), {} equations, condition number {:.3}",

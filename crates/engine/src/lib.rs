@@ -4,8 +4,10 @@
 //! MSf, C, I, R, MR, TF, MTF, GY, MGY, 0- and 1-junctions) and effort/flow
 //! detectors, compose it hierarchically from fragments with named ports,
 //! and compile it: causality is assigned automatically (sequential
-//! causality assignment with preferred integral causality), problems are
-//! reported as typed errors naming the culprit elements, and the explicit
+//! causality assignment with preferred integral causality), linear
+//! algebraic loops (resistor networks no storage element decouples) are
+//! solved at compile time, problems are reported as typed errors naming
+//! the culprit elements, and the explicit
 //! state equations x' = f(t, x, u) are derived and compiled into an
 //! allocation-free evaluator.
 //!
