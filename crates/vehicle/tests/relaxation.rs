@@ -462,6 +462,57 @@ fn static_equilibrium_with_the_relaxation_tyre() {
     assert!(!car.model().has_native(), "relaxation runs interpreted");
 }
 
+/// The largest |lambda| of the Jacobian of `car` at rest and at 20 m/s.
+fn largest_eigenvalues(car: &Vehicle, label: &str) -> [f64; 2] {
+    let mut out = [0.0; 2];
+    for (k, speed) in [0.0, 20.0].into_iter().enumerate() {
+        let x0 = car.static_state(speed);
+        let n = x0.len();
+        let u = vec![0.0; car.model().inputs().len()];
+        let mut ev = car.evaluator();
+        let mut a = DMatrix::zeros(n, n);
+        let (mut fp, mut fm) = (vec![0.0; n], vec![0.0; n]);
+        for j in 0..n {
+            let h = 1e-7 * x0[j].abs().max(1e-3);
+            let (mut xp, mut xm) = (x0.clone(), x0.clone());
+            xp[j] += h;
+            xm[j] -= h;
+            ev.derivatives(0.0, &xp, &u, &mut fp);
+            ev.derivatives(0.0, &xm, &u, &mut fm);
+            for i in 0..n {
+                a[(i, j)] = (fp[i] - fm[i]) / (2.0 * h);
+            }
+        }
+        let eig = a.complex_eigenvalues();
+        out[k] = eig.iter().map(|l| l.norm()).fold(0.0, f64::max);
+        eprintln!(
+            "{label} at {speed} m/s: largest |lambda| {:.1} 1/s (|lambda h| = {:.3} at 1 ms)",
+            out[k],
+            out[k] * 1e-3
+        );
+    }
+    out
+}
+
+/// A very short relaxation length makes the carcass stiff at rest (the
+/// spin mode's fast root grows like Rw^2 k tau_c / Jw, k = Sl N / sigma_x):
+/// RK4 at 1 ms (stable to |lambda h| = 2.78) holds down to about 5 mm and
+/// not at 2 mm, where the implicit integrator is needed. At speed the
+/// carcass damper bounds the relaxation rate by 1 / tau_c whatever sigma.
+#[test]
+fn a_very_short_relaxation_length_needs_the_implicit_integrator() {
+    let with_sigma = |sigma: f64| {
+        let mut p = VehicleParams::default();
+        p.tyre.relaxation = true;
+        p.tyre.relaxation_length_long = sigma;
+        Vehicle::new(p).unwrap()
+    };
+    let fine = largest_eigenvalues(&with_sigma(0.005), "sigma_x = 5 mm");
+    let stiff = largest_eigenvalues(&with_sigma(0.002), "sigma_x = 2 mm");
+    assert!(fine[0] * 1e-3 < 2.78 && fine[1] * 1e-3 < 2.78, "{fine:?}");
+    assert!(stiff[0] * 1e-3 > 2.78, "{stiff:?}");
+}
+
 /// The stiffest modes the carcass adds: eigenvalues of the Jacobian at
 /// rest and at 20 m/s, against the RK4 stability limit at 1 ms.
 #[test]
