@@ -7,6 +7,10 @@
 //! message, like every other failure. The importer's logger receives each
 //! message with the format string `"%s"`, so a `%` in a model name is
 //! harmless.
+//!
+//! The module is public so that Rust code (the crate's benchmark,
+//! `benches/fmu.rs`) can call the very entry points an importer calls;
+//! they are plain `unsafe extern "C"` functions with FMI 2.0's contract.
 
 #![allow(non_snake_case, non_camel_case_types, clippy::missing_safety_doc)]
 
@@ -17,19 +21,31 @@ use crate::error::FmuError;
 use crate::instance::{Instance, Kind};
 use crate::resources;
 
-type fmi2Component = *mut c_void;
-type fmi2ComponentEnvironment = *mut c_void;
-type fmi2FMUstate = *mut c_void;
-type fmi2ValueReference = u32;
-type fmi2Real = f64;
-type fmi2Integer = c_int;
-type fmi2Boolean = c_int;
-type fmi2String = *const c_char;
-type fmi2Byte = c_char;
-type fmi2Status = c_int;
+/// An instance, as the importer holds it.
+pub type fmi2Component = *mut c_void;
+/// The importer's pointer passed back to its logger.
+pub type fmi2ComponentEnvironment = *mut c_void;
+/// A saved FMU state (not supported).
+pub type fmi2FMUstate = *mut c_void;
+/// A value reference (the position in the variable table).
+pub type fmi2ValueReference = u32;
+/// FMI 2.0 Real.
+pub type fmi2Real = f64;
+/// FMI 2.0 Integer.
+pub type fmi2Integer = c_int;
+/// FMI 2.0 Boolean (0 false, 1 true).
+pub type fmi2Boolean = c_int;
+/// FMI 2.0 String (a NUL-terminated C string).
+pub type fmi2String = *const c_char;
+/// A byte of a serialised state.
+pub type fmi2Byte = c_char;
+/// fmi2OK = 0, fmi2Error = 3.
+pub type fmi2Status = c_int;
 
-const OK: fmi2Status = 0;
-const ERROR: fmi2Status = 3;
+/// `fmi2OK`.
+pub const OK: fmi2Status = 0;
+/// `fmi2Error`.
+pub const ERROR: fmi2Status = 3;
 
 type Logger = Option<
     unsafe extern "C" fn(

@@ -92,8 +92,10 @@ pub struct Instance {
     u: Vec<f64>,
     dx: Vec<f64>,
     y: Vec<f64>,
-    /// Whether `dx` and `y` belong to the current (t, x, u).
-    fresh: bool,
+    /// Whether `dx` belongs to the current (t, x, u).
+    dx_fresh: bool,
+    /// Whether `y` belongs to the current (t, x, u).
+    y_fresh: bool,
 }
 
 impl std::fmt::Debug for Instance {
@@ -146,7 +148,8 @@ impl Instance {
             u: vec![0.0; m],
             dx: vec![0.0; n],
             y: vec![0.0; p],
-            fresh: false,
+            dx_fresh: false,
+            y_fresh: false,
         })
     }
 
@@ -209,7 +212,7 @@ impl Instance {
             self.evaluator = compiled.evaluator();
             self.compiled = compiled;
             self.values_dirty = false;
-            self.fresh = false;
+            self.invalidate();
             if self.source.kind == SourceKind::Vehicle {
                 self.x = self.compiled.initial_state(self.speed);
             }
@@ -217,13 +220,31 @@ impl Instance {
         Ok(())
     }
 
-    fn evaluate(&mut self) {
-        if !self.fresh {
+    /// Forgets the derivatives and outputs: time, states or inputs changed.
+    #[inline]
+    fn invalidate(&mut self) {
+        self.dx_fresh = false;
+        self.y_fresh = false;
+    }
+
+    /// The derivatives at the current (t, x, u), evaluated at most once
+    /// per change (lazily: a co-simulation step that nobody asks
+    /// derivatives of never evaluates them).
+    fn evaluate_derivatives(&mut self) {
+        if !self.dx_fresh {
             self.evaluator
                 .derivatives(self.time, &self.x, &self.u, &mut self.dx);
+            self.dx_fresh = true;
+        }
+    }
+
+    /// The outputs at the current (t, x, u), evaluated at most once per
+    /// change and only when one is read.
+    fn evaluate_outputs(&mut self) {
+        if !self.y_fresh {
             self.evaluator
                 .outputs(self.time, &self.x, &self.u, &mut self.y);
-            self.fresh = true;
+            self.y_fresh = true;
         }
     }
 
@@ -239,7 +260,7 @@ impl Instance {
                 ));
             }
             s.time = start;
-            s.fresh = false;
+            s.invalidate();
             Ok(())
         })
     }
@@ -325,11 +346,9 @@ impl Instance {
         let computing = self.phase != Phase::Instantiated && self.phase != Phase::Error;
         if computing {
             self.guard(|s| s.ensure_compiled())?;
-            self.evaluate();
         }
-        for (vr, slot) in vrs.iter().zip(out.iter_mut()) {
-            let v = self.lookup(F, *vr)?;
-            *slot = match v.role {
+        for (&vr, slot) in vrs.iter().zip(out.iter_mut()) {
+            *slot = match self.role(F, vr)? {
                 Role::Input(i) => self.u[i],
                 Role::State(i) => self.x[i],
                 Role::Parameter(i) => self.values[i],
@@ -345,21 +364,26 @@ impl Instance {
                         })
                     });
                 }
-                Role::Output(i) => self.y[i],
-                Role::Derivative(i) => self.dx[i],
-                Role::SolverMethod => return self.guard(|_| Err(wrong_type(F, *vr, "Integer"))),
+                Role::Output(i) => {
+                    self.evaluate_outputs();
+                    self.y[i]
+                }
+                Role::Derivative(i) => {
+                    self.evaluate_derivatives();
+                    self.dx[i]
+                }
+                Role::SolverMethod => return self.guard(|_| Err(wrong_type(F, vr, "Integer"))),
             };
         }
         Ok(())
     }
 
-    fn lookup(
-        &mut self,
-        function: &'static str,
-        vr: u32,
-    ) -> Result<crate::variables::Variable, FmuError> {
+    /// The role of value reference `vr` (no allocation: the hot path of
+    /// every getter), or an unknown-reference error.
+    #[inline]
+    fn role(&mut self, function: &'static str, vr: u32) -> Result<Role, FmuError> {
         match self.table.get(vr) {
-            Some(v) => Ok(v.clone()),
+            Some(v) => Ok(v.role),
             None => {
                 let count = self.table.vars.len();
                 self.guard(|_| {
@@ -446,7 +470,7 @@ impl Instance {
                     Role::SolverMethod => return Err(wrong_type(F, vr, "Integer")),
                 }
             }
-            s.fresh = false;
+            s.invalidate();
             Ok(())
         })
     }
@@ -457,8 +481,7 @@ impl Instance {
         self.require(F, &Self::GET_PHASES)?;
         check_len(F, "values", out.len(), vrs.len())?;
         for (&vr, slot) in vrs.iter().zip(out.iter_mut()) {
-            let v = self.lookup(F, vr)?;
-            if v.role != Role::SolverMethod {
+            if self.role(F, vr)? != Role::SolverMethod {
                 return self.guard(|_| Err(wrong_type(F, vr, "Real")));
             }
             *slot = self.solver.method as i32;
@@ -551,7 +574,7 @@ impl Instance {
                     message: e.to_string(),
                 })?;
             s.time = t + h;
-            s.fresh = false;
+            s.invalidate();
             Ok(())
         })
     }
@@ -567,7 +590,7 @@ impl Instance {
                 ));
             }
             s.time = t;
-            s.fresh = false;
+            s.invalidate();
             Ok(())
         })
     }
@@ -589,7 +612,7 @@ impl Instance {
                 ));
             }
             s.x.copy_from_slice(x);
-            s.fresh = false;
+            s.invalidate();
             Ok(())
         })
     }
@@ -628,7 +651,7 @@ impl Instance {
             check_len(F, "derivatives", out.len(), n)?;
             s.ensure_compiled()
         })?;
-        self.evaluate();
+        self.evaluate_derivatives();
         out.copy_from_slice(&self.dx);
         Ok(())
     }
@@ -783,6 +806,75 @@ mod tests {
             me.check_kind("fmi2GetDerivatives", Kind::ModelExchange)
                 .is_err()
         );
+    }
+
+    fn quarter_car(kind: Kind) -> Instance {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/quarter_car.toml");
+        Instance::new(ModelSource::model_file(&path).unwrap(), kind).unwrap()
+    }
+
+    #[test]
+    fn lazily_evaluated_values_follow_every_change() {
+        // Outputs and derivatives are evaluated only when read, each at
+        // most once per change of (t, x, u): reading one must not leave the
+        // other stale, and every setter must invalidate both.
+        let mut fmu = quarter_car(Kind::ModelExchange);
+        fmu.enter_initialization().unwrap();
+        fmu.exit_initialization().unwrap();
+        let t = fmu.table().clone();
+        let road = t.vr("road_velocity").unwrap();
+        let der_tyre = t.vr("der(tyre.q)").unwrap();
+        let force = t.vr("suspension_force").unwrap();
+        let mut v = [0.0; 2];
+        fmu.get_real(&[der_tyre, force], &mut v).unwrap();
+        // At rest: the tyre's compression rate is v_road - v_wheel = 0.
+        assert_eq!(v[0], 0.0);
+        fmu.set_real(&[road], &[0.25]).unwrap();
+        let mut d = [0.0];
+        fmu.get_real(&[der_tyre], &mut d).unwrap();
+        assert_eq!(d[0], 0.25, "the derivative follows the input");
+        let mut dx = vec![0.0; t.states];
+        fmu.get_derivatives(&mut dx).unwrap();
+        assert!(dx.contains(&0.25));
+        // A state change reaches outputs read afterwards: compressing the
+        // spring by 1 cm adds k_spring * 0.01 = 200 N.
+        let mut x = vec![0.0; t.states];
+        fmu.get_states(&mut x).unwrap();
+        let spring = t.vr("spring.q").unwrap() as usize - (t.inputs + t.outputs);
+        x[spring] += 0.01;
+        fmu.set_states(&x).unwrap();
+        let mut f = [0.0];
+        fmu.get_real(&[force], &mut f).unwrap();
+        assert!(
+            ((f[0] - v[1]).abs() - 200.0).abs() < 1e-9,
+            "{} {}",
+            f[0],
+            v[1]
+        );
+
+        // Co-simulation: the outputs after a step are those of the state
+        // the step ended on, as the model's own evaluator gives them.
+        let mut cs = quarter_car(Kind::CoSimulation);
+        cs.enter_initialization().unwrap();
+        cs.exit_initialization().unwrap();
+        cs.set_real(&[road], &[0.1]).unwrap();
+        let mut before = [0.0; 3];
+        let outs: Vec<u32> = (t.inputs..t.inputs + t.outputs).map(|i| i as u32).collect();
+        cs.get_real(&outs, &mut before).unwrap();
+        cs.do_step(0.0, 0.01).unwrap();
+        let mut after = [0.0; 3];
+        cs.get_real(&outs, &mut after).unwrap();
+        assert_ne!(before, after, "a step changes the outputs");
+        let states: Vec<u32> = (0..t.states)
+            .map(|i| (t.inputs + t.outputs + i) as u32)
+            .collect();
+        let mut xs = vec![0.0; t.states];
+        cs.get_real(&states, &mut xs).unwrap();
+        let mut expect = [0.0; 3];
+        cs.compiled
+            .evaluator()
+            .outputs(0.01, &xs, &[0.1], &mut expect);
+        assert_eq!(after, expect);
     }
 
     #[test]

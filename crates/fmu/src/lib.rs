@@ -45,7 +45,7 @@
 pub mod description;
 pub mod error;
 pub mod export;
-mod ffi;
+pub mod ffi;
 pub mod instance;
 pub mod resources;
 pub mod source;
