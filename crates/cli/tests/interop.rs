@@ -7,7 +7,10 @@
 //! 2. the `bondsim` wheel built once by maturin (its own target folder, so
 //!    it does not wait for the lock cargo holds while testing) and installed;
 //! 3. the FMUs exported once with this `bondsim` binary, and the reference
-//!    run of `crates/python/tests/data/fmu_steer.toml`;
+//!    outputs of the CLI that the package must reproduce: `bondsim run` of
+//!    `crates/python/tests/data/fmu_steer.toml`, `bondsim sweep` of
+//!    `crates/python/tests/data/sweep_grid.toml` and `bondsim test fmvss126
+//!    --control none`;
 //! 4. pytest on `crates/python/tests`, which must collect and pass tests
 //!    (exit code 5, "no tests collected", is a failure of the set-up).
 //!
@@ -159,12 +162,43 @@ fn fmpy_and_python_package_checks() {
         ],
     );
 
+    let sweep = work.join("sweep");
+    bondsim(
+        "bondsim sweep (reference results)",
+        &[
+            "sweep",
+            &root
+                .join("crates/python/tests/data/sweep_grid.toml")
+                .display()
+                .to_string(),
+            "--out",
+            &sweep.display().to_string(),
+            "--force",
+            "--no-figures",
+        ],
+    );
+    let safety = work.join("test-fmvss126");
+    bondsim(
+        "bondsim test (reference report)",
+        &[
+            "test",
+            "fmvss126",
+            "--control",
+            "none",
+            "--out",
+            &safety.display().to_string(),
+            "--force",
+        ],
+    );
+
     let out = Command::new(&python)
         .args(["-m", "pytest", "-q", "-p", "no:cacheprovider"])
         .arg(root.join("crates/python/tests"))
         .env("BONDSIM_FMUS", &fmus)
         .env("BONDSIM_ROOT", &root)
         .env("BONDSIM_STEER_TRACE", steer.join("trace.csv"))
+        .env("BONDSIM_SWEEP_RESULTS", sweep.join("results.csv"))
+        .env("BONDSIM_TEST_REPORT", safety.join("report.json"))
         .current_dir(&work)
         .output()
         .expect("pytest runs");

@@ -7,6 +7,8 @@
 //! u = numpy.zeros(len(car.input_names))
 //! dx = car.rhs(x, u)                      # x' = f(t, x, u)
 //! trace = bondsim.run("scenarios/steer_control.toml")   # {"t": array, "yaw_rate": array, ...}
+//! table = bondsim.sweep("examples/sweeps/speed_friction_grid.toml")  # {"run": array, "initial.speed": array, ...}
+//! report = bondsim.test("fmvss126", control="steer")    # report.json as a dict
 //! ```
 //!
 //! | file | concept |
@@ -14,6 +16,8 @@
 //! | `model.rs` | `Model`: names, units, `rhs`, `outputs` on numpy arrays |
 //! | `run.rs` | `run`, `run_batch` (GIL released), traces as dicts of arrays |
 //! | `controller.rs` | `Controller`: a Python callable in the closed loop |
+//! | `sweep.rs` | `sweep`: a sweep file's results table by column (GIL released) |
+//! | `safety.rs` | `test`: a standard test procedure's report as a dict (GIL released) |
 //! | `error.rs` | `bondsim.BondsimError` |
 //!
 //! Every error of the Rust libraries becomes a `bondsim.BondsimError` (a
@@ -23,6 +27,8 @@ mod controller;
 mod error;
 mod model;
 mod run;
+mod safety;
+mod sweep;
 
 use pyo3::prelude::*;
 
@@ -37,5 +43,7 @@ fn bondsim(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(model::vehicle, m)?)?;
     m.add_function(wrap_pyfunction!(run::run, m)?)?;
     m.add_function(wrap_pyfunction!(run::run_batch, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep::sweep, m)?)?;
+    m.add_function(wrap_pyfunction!(safety::test, m)?)?;
     Ok(())
 }

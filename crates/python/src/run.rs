@@ -16,7 +16,8 @@ use pyo3::types::PyDict;
 use crate::controller::{Controller, ErrorSlot, PyController};
 use crate::error::to_py;
 
-fn to_dict<'py>(py: Python<'py>, trace: &Trace) -> PyResult<Bound<'py, PyDict>> {
+/// A trace as ``{column: numpy array}``, `t` first.
+pub(crate) fn to_dict<'py>(py: Python<'py>, trace: &Trace) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     let cols = trace.columns();
     let (rows, n) = (trace.len(), cols.len());

@@ -40,6 +40,25 @@ def steer_trace():
     return {name: data[:, i] for i, name in enumerate(header)}
 
 
+@pytest.fixture(scope="session")
+def sweep_results():
+    """`bondsim sweep crates/python/tests/data/sweep_grid.toml`'s results.csv
+    as (header, rows of str)."""
+    path = _env_path("BONDSIM_SWEEP_RESULTS")
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    return rows[0], rows[1:]
+
+
+@pytest.fixture(scope="session")
+def test_report():
+    """`bondsim test fmvss126 --control none`'s report.json, parsed."""
+    import json
+
+    with open(_env_path("BONDSIM_TEST_REPORT")) as f:
+        return json.load(f)
+
+
 def relative_error(a, b):
     """max |a - b| / max |b|."""
     a, b = np.asarray(a), np.asarray(b)
