@@ -557,18 +557,16 @@ impl Lu {
             inv[i * n + i] = 1.0;
         }
         self.solve_in_place(&mut inv, n);
+        // The matrix is nonnegative, so its infinity norm is the largest
+        // entry of |A'^-1| |A'| 1 = D^-1 |A^-1| (|A| d): O(n^2) beyond the
+        // inverse.
+        let w: Vec<f64> = (0..n)
+            .map(|kk| (0..n).map(|j| a[kk * n + j].abs() * scale[j]).sum())
+            .collect();
         let mut worst = 0.0f64;
         for i in 0..n {
-            // Row i of |A'^-1| |A'| = sum_k |inv_ik / scale_i| |a_kj scale_j|.
-            let mut row_sum = 0.0;
-            for j in 0..n {
-                let mut s = 0.0;
-                for kk in 0..n {
-                    s += inv[i * n + kk].abs() * a[kk * n + j].abs();
-                }
-                row_sum += s * scale[j];
-            }
-            worst = worst.max(row_sum / scale[i]);
+            let row: f64 = (0..n).map(|kk| inv[i * n + kk].abs() * w[kk]).sum();
+            worst = worst.max(row / scale[i]);
         }
         if worst.is_nan() { f64::INFINITY } else { worst }
     }
