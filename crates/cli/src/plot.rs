@@ -89,6 +89,8 @@ pub enum LineStyle {
     Solid,
     /// A dashed line (used for references).
     Dashed,
+    /// Separate dots, not joined (e.g. the cones of a course).
+    Points,
 }
 
 /// One curve of a chart.
@@ -122,6 +124,15 @@ impl Series {
     pub fn reference(label: impl Into<String>, x: Vec<f64>, y: Vec<f64>) -> Self {
         Self {
             style: LineStyle::Dashed,
+            color: Some(REFERENCE),
+            ..Self::new(label, x, y)
+        }
+    }
+
+    /// Separate dots (black unless coloured with [`Series::color`]).
+    pub fn points(label: impl Into<String>, x: Vec<f64>, y: Vec<f64>) -> Self {
+        Self {
+            style: LineStyle::Points,
             color: Some(REFERENCE),
             ..Self::new(label, x, y)
         }
@@ -429,6 +440,9 @@ fn draw_panel<DB: DrawingBackend>(
             LineStyle::Dashed => ctx
                 .draw_series(DashedLineSeries::new(points, 10, 6, style))
                 .map_err(e)?,
+            LineStyle::Points => ctx
+                .draw_series(points.iter().map(|&p| Circle::new(p, 3, color.filled())))
+                .map_err(e)?,
         };
     }
     if rows > 0 {
@@ -443,10 +457,16 @@ fn draw_panel<DB: DrawingBackend>(
             } else {
                 vec![vec![(x0, y), (x0 + LEGEND_SAMPLE, y)]]
             };
-            for seg in sample {
+            if s.style == LineStyle::Points {
                 legend_area
-                    .draw(&PathElement::new(seg, color.stroke_width(2)))
+                    .draw(&Circle::new((x0 + LEGEND_SAMPLE / 2, y), 3, color.filled()))
                     .map_err(e)?;
+            } else {
+                for seg in sample {
+                    legend_area
+                        .draw(&PathElement::new(seg, color.stroke_width(2)))
+                        .map_err(e)?;
+                }
             }
             let font = legend_font
                 .clone()

@@ -26,6 +26,39 @@ fn tmp(name: &str) -> PathBuf {
 }
 
 #[test]
+fn iso3888_2_writes_report_and_figures() {
+    let out = tmp("iso3888-2");
+    let o = bondsim(&[
+        "test",
+        "iso3888-2",
+        "--control",
+        "none",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    for f in [
+        "report.md",
+        "report.json",
+        "path_passing.png",
+        "path_failing.png",
+        "speed.png",
+        "lateral_acceleration.png",
+        "manifest.json",
+    ] {
+        assert!(out.join(f).is_file(), "{f} missing");
+    }
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap()).unwrap();
+    assert_eq!(j["procedure"], "iso3888-2");
+    assert!(j["highest_passing_entry_speed_km_h"].as_f64().unwrap() > 30.0);
+    assert_eq!(j["cones"].as_array().unwrap().len(), 30);
+    assert!(!j["probes"].as_array().unwrap().is_empty());
+    assert!(j["criteria"][0]["limit"].as_f64() == Some(60.0));
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+#[test]
 fn fmvss126_writes_report_and_figures() {
     let out = tmp("fmvss126");
     let vehicle = root().join("vehicle/variants/rear_heavy.toml");

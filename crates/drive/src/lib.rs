@@ -12,7 +12,7 @@
 //! | [`driver`] | hand-wheel angle profiles with analytic rates and breakpoints (ramp, step, sine, sine with dwell, constant rate, sweep, table) |
 //! | [`speed`] | the driver's feet: speed hold (PI on wheel torque), throttle release, friction brake pedal |
 //! | [`path`] | paths in the ground plane: points, straight, circle, lane changes |
-//! | [`path_follower`] | the closed-loop path-following steering law (Stanley with feed-forward) |
+//! | [`path_follower`] | the closed-loop path-following steering law (single-point preview with curvature feed-forward) |
 //! | [`road`] | smooth and random (ISO 8608) roads as road velocities under each wheel |
 //! | [`controller`] | skyhook, yaw PI by steering and by braking, the neutral-steer reference |
 //! | [`scenario`] | TOML scenario files |

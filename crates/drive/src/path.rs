@@ -242,6 +242,16 @@ impl Path {
         (x, y, h)
     }
 
+    /// Tangent heading \[rad\] at arc length `s`, interpolated between
+    /// the vertex headings (smooth along a finely sampled curve, where the
+    /// segment heading of [`Path::at`] steps at every vertex).
+    pub fn tangent(&self, s: f64) -> f64 {
+        let n = self.x.len();
+        let i = self.s.partition_point(|&v| v <= s).clamp(1, n - 1) - 1;
+        let w = ((s - self.s[i]) / (self.s[i + 1] - self.s[i])).clamp(0.0, 1.0);
+        self.heading[i] + w * wrap(self.heading[i + 1] - self.heading[i])
+    }
+
     /// Curvature \[1/m, left positive\] at arc length `s`, interpolated
     /// between vertices.
     pub fn curvature(&self, s: f64) -> f64 {

@@ -498,6 +498,8 @@ fn figures_for(setup: &TestSetup, data: &[VariantData], figures: &mut Vec<Figure
                 label: c.label().into(),
                 x,
                 y,
+                points: false,
+                group: None,
             });
             sis.markers.push(Marker {
                 group: vi,
@@ -533,6 +535,8 @@ fn figures_for(setup: &TestSetup, data: &[VariantData], figures: &mut Vec<Figure
                 label: format!("{} {:.0} deg", c.label(), amp.to_degrees()),
                 x: t,
                 y: r,
+                points: false,
+                group: None,
             });
         }
         if let Some((amp, Ok(tr))) = left.iter().find(|(amp, _)| *amp >= 5.0 * a - 1e-9).copied() {
@@ -550,6 +554,8 @@ fn figures_for(setup: &TestSetup, data: &[VariantData], figures: &mut Vec<Figure
                 label: format!("{} {:.0} deg", c.label(), amp.to_degrees()),
                 x: t,
                 y,
+                points: false,
+                group: None,
             });
         }
         let pts: Vec<(f64, f64)> = left
@@ -563,6 +569,8 @@ fn figures_for(setup: &TestSetup, data: &[VariantData], figures: &mut Vec<Figure
             label: c.label().into(),
             x: pts.iter().map(|p| p.0).collect(),
             y: pts.iter().map(|p| p.1).collect(),
+            points: false,
+            group: None,
         });
     }
     if let Some(max) = ratio
@@ -575,6 +583,8 @@ fn figures_for(setup: &TestSetup, data: &[VariantData], figures: &mut Vec<Figure
             label: "limit 35 %".into(),
             x: vec![1.5, max],
             y: vec![100.0 * LIMIT_1_00; 2],
+            points: false,
+            group: None,
         });
     }
     figures.extend([sis, yaw, disp, ratio]);

@@ -349,6 +349,8 @@ pub fn run(setup: &TestSetup) -> Result<Report, SafetyError> {
                 label: format!("{} (left)", c.label()),
                 x: left_pts.iter().map(|p| p.ay / G).collect(),
                 y: left_pts.iter().map(get).collect(),
+                points: false,
+                group: None,
             });
         }
     }
@@ -362,6 +364,8 @@ pub fn run(setup: &TestSetup) -> Result<Report, SafetyError> {
             .iter()
             .map(|g| (b.steady_steer(RADIUS, g * G) / b.steering_ratio).to_degrees())
             .collect(),
+        points: false,
+        group: None,
     });
     for f in [&mut fig_sw, &mut fig_beta, &mut fig_roll] {
         f.markers.push(Marker {

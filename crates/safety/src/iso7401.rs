@@ -190,6 +190,8 @@ pub fn run(setup: &TestSetup) -> Result<Report, SafetyError> {
             label: c.label().into(),
             x: t.clone(),
             y: r.iter().map(|v| v.to_degrees()).collect(),
+            points: false,
+            group: None,
         });
         fig_step.markers.push(Marker {
             group: vi,
@@ -254,11 +256,15 @@ pub fn run(setup: &TestSetup) -> Result<Report, SafetyError> {
             label: c.label().into(),
             x: fx.clone(),
             y: fg,
+            points: false,
+            group: None,
         });
         fig_phase.series.push(Series {
             label: c.label().into(),
             x: fx,
             y: fp,
+            points: false,
+            group: None,
         });
         let mut measured = Map::new();
         measured.insert("speed_m_s".into(), json!(SPEED));
@@ -299,11 +305,15 @@ pub fn run(setup: &TestSetup) -> Result<Report, SafetyError> {
         label: "limit: linear bicycle model".into(),
         x: fb.clone(),
         y: fb.iter().map(|f| bike.yaw_response(SPEED, *f).0).collect(),
+        points: false,
+        group: None,
     });
     fig_phase.series.push(Series {
         label: "limit: linear bicycle model".into(),
         x: fb.clone(),
         y: fb.iter().map(|f| bike.yaw_response(SPEED, *f).1).collect(),
+        points: false,
+        group: None,
     });
     sections.push(("Step steer".into(), table));
     sections.push(("Frequency response (continuous sine)".into(), fr_table));

@@ -4,6 +4,7 @@
 //! | procedure | module | what |
 //! |---|---|---|
 //! | `fmvss126` (alias `r140`) | [`fmvss126`] | ESC: slowly increasing steer for A, then sine with dwell from 1.5 A; yaw-rate ratios and lateral displacement |
+//! | `iso3888-1`, `iso3888-2` | [`iso3888`] | lane changes through cones laid out from the vehicle width: cones struck, the highest entry speed that passes (bisection) |
 //! | `iso4138` | [`iso4138`] | steady-state circular driving, constant radius: steering-wheel angle, sideslip, roll against a_y; understeer gradient |
 //! | `iso7401` | [`iso7401`] | lateral transient response: step-steer times and overshoot; yaw-rate gain and phase from continuous sines |
 //!
@@ -23,6 +24,7 @@
 
 pub mod bicycle;
 pub mod fmvss126;
+pub mod iso3888;
 pub mod iso4138;
 pub mod iso7401;
 pub mod report;
@@ -39,6 +41,8 @@ pub enum Procedure {
         /// Reported under UN R140's name.
         r140: bool,
     },
+    /// ISO 3888-1 double lane change or ISO 3888-2 obstacle avoidance.
+    Iso3888(iso3888::layout::Course),
     /// ISO 4138 steady-state circular driving, constant radius.
     Iso4138,
     /// ISO 7401 lateral transient response.
@@ -46,7 +50,14 @@ pub enum Procedure {
 }
 
 /// The names [`Procedure::from_name`] knows.
-pub const PROCEDURES: [&str; 4] = ["fmvss126", "r140", "iso4138", "iso7401"];
+pub const PROCEDURES: [&str; 6] = [
+    "fmvss126",
+    "r140",
+    "iso3888-1",
+    "iso3888-2",
+    "iso4138",
+    "iso7401",
+];
 
 impl Procedure {
     /// The procedure called `name` (case-insensitive).
@@ -56,12 +67,15 @@ impl Procedure {
             "r140" | "unr140" | "un-r140" => Self::Fmvss126 { r140: true },
             "iso4138" | "iso-4138" => Self::Iso4138,
             "iso7401" | "iso-7401" => Self::Iso7401,
-            _ => {
-                return Err(SafetyError::UnknownProcedure {
-                    name: name.to_string(),
-                    known: PROCEDURES.join(", "),
-                });
-            }
+            other => match iso3888::layout::Course::from_name(other) {
+                Some(c) => Self::Iso3888(c),
+                None => {
+                    return Err(SafetyError::UnknownProcedure {
+                        name: name.to_string(),
+                        known: PROCEDURES.join(", "),
+                    });
+                }
+            },
         })
     }
 
@@ -70,6 +84,7 @@ impl Procedure {
         match self {
             Self::Fmvss126 { r140: false } => "fmvss126",
             Self::Fmvss126 { r140: true } => "r140",
+            Self::Iso3888(c) => c.name(),
             Self::Iso4138 => "iso4138",
             Self::Iso7401 => "iso7401",
         }
@@ -79,6 +94,7 @@ impl Procedure {
     pub fn run(self, setup: &TestSetup) -> Result<Report, SafetyError> {
         match self {
             Self::Fmvss126 { r140 } => fmvss126::run(setup, r140),
+            Self::Iso3888(c) => iso3888::run(setup, c),
             Self::Iso4138 => iso4138::run(setup),
             Self::Iso7401 => iso7401::run(setup),
         }

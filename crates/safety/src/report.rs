@@ -113,6 +113,11 @@ pub struct Series {
     pub x: Vec<f64>,
     /// Ordinates.
     pub y: Vec<f64>,
+    /// Drawn as separate points (cones) rather than a line.
+    pub points: bool,
+    /// The control variant whose colour it takes (index into the report's
+    /// variants); `None`: by its position among the figure's series.
+    pub group: Option<usize>,
 }
 
 /// A marked point of a figure (a criterion instant).

@@ -28,7 +28,7 @@ use crate::plot::{self, Chart, Series, case_color};
 /// Arguments of `bondsim test`.
 #[derive(Debug, Args)]
 pub struct TestArgs {
-    /// The procedure (fmvss126, r140, iso4138, iso7401) or a test file (TOML).
+    /// The procedure (fmvss126, r140, iso3888-1, iso3888-2, iso4138, iso7401) or a test file (TOML).
     pub procedure: String,
     /// Vehicle parameter file (same layout as vehicle/default.toml); default Table 1.
     #[arg(long, value_name = "PARAMS.toml")]
@@ -195,10 +195,18 @@ fn chart(f: &Figure) -> Chart {
                 hi = hi.max(v);
             }
         }
-        let series = if s.label.starts_with("limit") {
+        let colour = case_color(s.group.unwrap_or(k));
+        let series = if s.points {
+            let p = Series::points(&s.label, s.x.clone(), s.y.clone());
+            if s.group.is_some() {
+                p.color(colour)
+            } else {
+                p
+            }
+        } else if s.label.starts_with("limit") {
             Series::reference(&s.label, s.x.clone(), s.y.clone())
         } else {
-            Series::new(&s.label, s.x.clone(), s.y.clone()).color(case_color(k))
+            Series::new(&s.label, s.x.clone(), s.y.clone()).color(colour)
         };
         c = c.with(series);
     }
