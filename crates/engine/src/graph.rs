@@ -1,7 +1,7 @@
 //! The bond graph: arenas of elements, bonds and signals, the building API,
 //! and hierarchical fragments with named ports.
 
-use std::collections::HashMap;
+use rustc_hash::FxHashMap as HashMap;
 use std::sync::Arc;
 
 use crate::bond::{Bond, PortRef};
@@ -80,7 +80,7 @@ impl Instance {
             name: name.to_string(),
             ports: ports.into_iter().collect(),
             signals: signals.into_iter().collect(),
-            nodes: HashMap::new(),
+            nodes: HashMap::default(),
         }
     }
 
@@ -151,12 +151,21 @@ impl BondGraph {
             ports: Vec::new(),
             signal_ports: Vec::new(),
             pins: Vec::new(),
-            node_names: HashMap::new(),
-            signal_names: HashMap::new(),
-            bond_names: HashMap::new(),
+            node_names: HashMap::default(),
+            signal_names: HashMap::default(),
+            bond_names: HashMap::default(),
             adjacency: Vec::new(),
             deferred_aux: Vec::new(),
         }
+    }
+
+    /// Reserves room for `nodes` more elements and `bonds` more bonds.
+    pub(crate) fn reserve(&mut self, nodes: usize, bonds: usize) {
+        self.nodes.reserve(nodes);
+        self.adjacency.reserve(nodes);
+        self.node_names.reserve(nodes);
+        self.bonds.reserve(bonds);
+        self.bond_names.reserve(bonds);
     }
 
     fn foreign(&self, handle: String) -> BuildError {
@@ -394,6 +403,16 @@ impl BondGraph {
         from: impl Into<PortRef>,
         to: impl Into<PortRef>,
     ) -> Result<BondId, BuildError> {
+        self.bond_named_owned(name.to_string(), from, to)
+    }
+
+    /// [`bond_named`](Self::bond_named) taking the name it keeps.
+    pub(crate) fn bond_named_owned(
+        &mut self,
+        name: String,
+        from: impl Into<PortRef>,
+        to: impl Into<PortRef>,
+    ) -> Result<BondId, BuildError> {
         let (from, to) = (from.into(), to.into());
         for p in [from, to] {
             self.check_port(p)?;
@@ -405,7 +424,7 @@ impl BondGraph {
         }
         let id = BondId::from_index(self.bonds.len());
         self.push_bond(Bond {
-            name: name.to_string(),
+            name,
             from: from.node,
             from_port: from.port,
             to: to.node,
@@ -995,7 +1014,7 @@ impl BondGraph {
                 is_output: s.is_output,
             });
         }
-        let mut nodes = HashMap::new();
+        let mut nodes = HashMap::default();
         for el in &fragment.nodes {
             let mut kind = el.kind.clone();
             kind.remap_signals(&|x| sig_map[x.index()]);

@@ -1,7 +1,7 @@
 //! A compiled model: states, inputs and outputs with names and units, the
 //! causality result, and fast evaluators of x' = f(t, x, u) and y(t, x, u).
 
-use std::sync::Arc;
+use std::sync::{Arc, OnceLock};
 
 use crate::algebraic_loop::{self, SolvedLoop};
 use crate::causality::{self, Causality};
@@ -55,7 +55,12 @@ pub(crate) struct ModelInner {
     pub eq: EquationSet,
     pub rhs: Program,
     pub out: Program,
-    pub all: Program,
+    /// Every bond's effort and flow, then x' (for [`Evaluator::bond_values`]
+    /// and the power balance): compiled on first use, since most callers
+    /// never ask and it is the largest of the three tapes. That its
+    /// quantities can be ordered (no algebraic loop among them) is checked
+    /// by [`Model::new`], so compiling it later cannot fail.
+    pub all: OnceLock<Program>,
     pub inputs: Vec<SignalInfo>,
     pub outputs: Vec<SignalInfo>,
     pub loops: Vec<SolvedLoop>,
@@ -76,6 +81,28 @@ impl std::fmt::Debug for Model {
             .field("inputs", &self.inner.inputs)
             .field("outputs", &self.inner.outputs)
             .finish()
+    }
+}
+
+/// The roots of the all-bonds tape: every bond's effort and flow, in bond
+/// order, then x'.
+fn all_roots(graph: &BondGraph, eq: &EquationSet) -> Vec<usize> {
+    let mut roots = Vec::with_capacity(2 * graph.bonds.len() + eq.dx.len());
+    for i in 0..graph.bonds.len() {
+        roots.push(eq.effort(BondId::from_index(i)));
+        roots.push(eq.flow(BondId::from_index(i)));
+    }
+    roots.extend(eq.dx.iter().copied());
+    roots
+}
+
+impl ModelInner {
+    /// The all-bonds tape, compiled on first use.
+    fn all_tape(&self) -> &Program {
+        self.all.get_or_init(|| {
+            program::compile(&self.eq, &all_roots(&self.graph, &self.eq))
+                .expect("ordered when the model was compiled")
+        })
     }
 }
 
@@ -136,20 +163,32 @@ impl BondGraph {
 impl Model {
     /// Compiles `graph` (see [`BondGraph::compile`]).
     pub fn new(graph: BondGraph) -> Result<Model, ModelError> {
-        validate(&graph)?;
-        let causality = causality::assign(&graph)?;
-        let mut eq = equations::derive(&graph, &causality)?;
-        let loops = algebraic_loop::solve(&graph, &causality, &mut eq)?;
+        Self::new_or_return(graph).map_err(|(e, _)| e)
+    }
+
+    /// [`new`](Self::new) that hands the graph back with the error, so a
+    /// caller that gave its graph away (rather than a clone) can still look
+    /// up the culprits' names in it.
+    pub(crate) fn new_or_return(graph: BondGraph) -> Result<Model, (ModelError, Box<BondGraph>)> {
+        match Self::compile_parts(&graph) {
+            Ok(parts) => Ok(Model {
+                inner: Arc::new(ModelInner { graph, ..parts }),
+                native: None,
+            }),
+            Err(e) => Err((e, Box::new(graph))),
+        }
+    }
+
+    /// Everything of a [`ModelInner`] but the graph (left empty).
+    fn compile_parts(graph: &BondGraph) -> Result<ModelInner, ModelError> {
+        validate(graph)?;
+        let causality = causality::assign(graph)?;
+        let mut eq = equations::derive(graph, &causality)?;
+        let loops = algebraic_loop::solve(graph, &causality, &mut eq)?;
         let rhs = program::compile(&eq, &eq.dx)?;
         let out_roots: Vec<usize> = eq.outputs.iter().map(|s| eq.signal(*s)).collect();
         let out = program::compile(&eq, &out_roots)?;
-        let mut all_roots = Vec::new();
-        for i in 0..graph.bonds.len() {
-            all_roots.push(eq.effort(BondId::from_index(i)));
-            all_roots.push(eq.flow(BondId::from_index(i)));
-        }
-        all_roots.extend(eq.dx.iter().copied());
-        let all = program::compile(&eq, &all_roots)?;
+        program::order(&eq, &all_roots(graph, &eq))?;
         let inputs = eq
             .inputs
             .iter()
@@ -172,19 +211,16 @@ impl Model {
                 }
             })
             .collect();
-        Ok(Model {
-            inner: Arc::new(ModelInner {
-                graph,
-                causality,
-                eq,
-                rhs,
-                out,
-                all,
-                inputs,
-                outputs,
-                loops,
-            }),
-            native: None,
+        Ok(ModelInner {
+            graph: BondGraph::new(),
+            causality,
+            eq,
+            rhs,
+            out,
+            all: OnceLock::new(),
+            inputs,
+            outputs,
+            loops,
         })
     }
 
@@ -304,13 +340,8 @@ impl Model {
     /// A new evaluator (owns its scratch memory; create one per thread).
     pub fn evaluator(&self) -> Evaluator {
         let p = &self.inner;
-        let n = p.rhs.n_regs.max(p.out.n_regs).max(p.all.n_regs);
-        let m = p
-            .rhs
-            .max_args
-            .max(p.out.max_args)
-            .max(p.all.max_args)
-            .max(1);
+        let n = p.rhs.n_regs.max(p.out.n_regs);
+        let m = p.rhs.max_args.max(p.out.max_args).max(1);
         Evaluator {
             model: self.clone(),
             regs: vec![0.0; n],
@@ -517,7 +548,14 @@ impl Evaluator {
 
     /// Every bond's (effort, flow), in bond order.
     pub fn bond_values(&mut self, t: f64, x: &[f64], u: &[f64]) -> Vec<(f64, f64)> {
-        let p = &self.model.inner.all;
+        let p = self.model.inner.all_tape();
+        // Sized for the other two tapes at first (see `Model::evaluator`).
+        if self.regs.len() < p.n_regs {
+            self.regs.resize(p.n_regs, 0.0);
+        }
+        if self.scratch.len() < p.max_args {
+            self.scratch.resize(p.max_args, 0.0);
+        }
         p.run(t, x, u, &mut self.regs, &mut self.scratch);
         let nb = self.model.inner.graph.bond_count();
         (0..nb)
@@ -530,7 +568,7 @@ impl Evaluator {
         let bv = self.bond_values(t, x, u);
         let inner = &self.model.inner;
         let g = &inner.graph;
-        let p = &inner.all;
+        let p = inner.all_tape();
         let nb = g.bond_count();
         let mut out = PowerBalance::default();
         for (id, el) in g.elements() {

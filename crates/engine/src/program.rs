@@ -10,7 +10,7 @@
 //! feed them or the roots are emitted, so the tape is short and evaluating it
 //! allocates nothing.
 
-use std::collections::HashMap;
+use rustc_hash::FxHashMap as HashMap;
 use std::sync::Arc;
 
 use crate::equations::{Def, EquationSet, Leaf, Q};
@@ -95,11 +95,32 @@ pub(crate) struct Program {
 
 type LinComb = (Vec<(u32, f64)>, f64);
 
-fn add_scaled(acc: &mut HashMap<u32, f64>, c: &mut f64, lc: &LinComb, k: f64) {
-    for (r, v) in &lc.0 {
-        *acc.entry(*r).or_insert(0.0) += k * v;
-    }
+fn add_scaled(acc: &mut Vec<(u32, f64)>, c: &mut f64, lc: &LinComb, k: f64) {
+    acc.extend(lc.0.iter().map(|(r, v)| (*r, k * v)));
     *c += k * lc.1;
+}
+
+/// Sums the terms of each register, in the order they were added (as a
+/// map accumulating `0.0 + t1 + t2 ...` would), sorted by register, zero
+/// sums left out.
+fn merge_terms(mut acc: Vec<(u32, f64)>) -> Vec<(u32, f64)> {
+    // Stable: the terms of one register keep their order, so the sums are
+    // bit for bit those of accumulating in term order.
+    acc.sort_by_key(|(r, _)| *r);
+    let mut out: Vec<(u32, f64)> = Vec::with_capacity(acc.len());
+    let mut i = 0;
+    while i < acc.len() {
+        let r = acc[i].0;
+        let mut x = 0.0;
+        while i < acc.len() && acc[i].0 == r {
+            x += acc[i].1;
+            i += 1;
+        }
+        if x != 0.0 {
+            out.push((r, x));
+        }
+    }
+    out
 }
 
 struct Compiler<'a> {
@@ -160,8 +181,10 @@ impl<'a> Compiler<'a> {
         if let Some(r) = self.materialized[q] {
             return r;
         }
-        let lc = self.lc[q].clone().expect("ordered before use");
+        // Taken out and put back: emit_lin does not read `lc`.
+        let lc = self.lc[q].take().expect("ordered before use");
         let r = self.emit_lin(&lc);
+        self.lc[q] = Some(lc);
         self.materialized[q] = Some(r);
         r
     }
@@ -197,14 +220,13 @@ impl<'a> Compiler<'a> {
                 self.basis(q, r);
             }
             Def::Lin(terms, c) => {
-                let mut acc: HashMap<u32, f64> = HashMap::new();
+                let mut acc: Vec<(u32, f64)> = Vec::new();
                 let mut cc = c;
                 for (k, t) in terms {
-                    let lc = self.lc[t].clone().expect("ordered");
-                    add_scaled(&mut acc, &mut cc, &lc, k);
+                    let lc = self.lc[t].as_ref().expect("ordered");
+                    add_scaled(&mut acc, &mut cc, lc, k);
                 }
-                let mut v: Vec<(u32, f64)> = acc.into_iter().filter(|(_, x)| *x != 0.0).collect();
-                v.sort_by_key(|(r, _)| *r);
+                let v = merge_terms(acc);
                 let n_terms = v.len();
                 self.lc[q] = Some((v, cc));
                 // A combination of several terms that several consumers use
@@ -459,10 +481,10 @@ pub(crate) fn compile(eq: &EquationSet, roots: &[Q]) -> Result<Program, ModelErr
         n_inputs,
         lc: vec![None; eq.defs.len()],
         materialized: vec![None; eq.defs.len()],
-        fields: HashMap::new(),
-        emitted: HashMap::new(),
-        products: HashMap::new(),
-        vectors: HashMap::new(),
+        fields: HashMap::default(),
+        emitted: HashMap::default(),
+        products: HashMap::default(),
+        vectors: HashMap::default(),
         p: Program {
             ops: Vec::new(),
             lin: Vec::new(),

@@ -1,6 +1,7 @@
 //! `bondsim model ...`: inspect a model file, or the built-in vehicle when
 //! no file is given.
 
+use std::fmt::Write as _;
 use std::io::Write;
 use std::path::PathBuf;
 
@@ -91,8 +92,17 @@ pub fn run(cmd: ModelCommand, out: &mut dyn Write) -> Result<(), CliError> {
                 out.write_all(text.as_bytes())?;
                 writeln!(out)?;
             } else {
-                info.write_text(out)?;
+                // Buffered: stdout is line-buffered, and a 10 000-stage
+                // model has 20 000 lines (one write call each otherwise).
+                let mut buf = std::io::BufWriter::with_capacity(1 << 16, &mut *out);
+                info.write_text(&mut buf)?;
+                buf.flush()?;
             }
+            // The process ends after this command: freeing a large model
+            // piece by piece (a tenth of the run for 10 000 stages) only
+            // hands back memory the exit releases at once.
+            drop(info);
+            std::mem::forget(model);
         }
         ModelCommand::Equations {
             file,
@@ -156,13 +166,14 @@ fn load(
     vehicle: Option<PathBuf>,
 ) -> Result<(Label, Model, Option<Vehicle>), CliError> {
     if let Some(path) = file {
-        let f: ModelFile = ModelFile::load(&path)?;
-        let model = f.compile()?;
+        let mut f: ModelFile = ModelFile::load(&path)?;
         let label = Label {
             file: f.origin.clone(),
-            name: f.name.clone(),
-            description: f.description.clone(),
+            name: f.name.take(),
+            description: f.description.take(),
         };
+        // The model takes the graph over (no copy).
+        let model = f.into_model()?;
         return Ok((label, model, None));
     }
     let (params, origin) = match vehicle {
@@ -181,17 +192,18 @@ fn load(
     Ok((label, model, Some(car)))
 }
 
-/// What `model info` reports (also its JSON shape).
+/// What `model info` reports (also its JSON shape), borrowing the
+/// model's names.
 #[derive(Debug, Serialize)]
-struct Info {
-    file: String,
-    name: Option<String>,
-    description: Option<String>,
+struct Info<'a> {
+    file: &'a str,
+    name: Option<&'a str>,
+    description: Option<&'a str>,
     energy_states: usize,
     auxiliary_states: usize,
-    states: Vec<StateRow>,
-    inputs: Vec<SignalRow>,
-    outputs: Vec<SignalRow>,
+    states: Vec<StateRow<'a>>,
+    inputs: Vec<SignalRow<'a>>,
+    outputs: Vec<SignalRow<'a>>,
     causality: CausalityRow,
     /// The linear algebraic loops solved at compile time (empty for most
     /// models).
@@ -224,16 +236,16 @@ struct LoopRow {
 const LOOP_METHOD: &str = "linear, solved at compile time: torn at its unknowns, the system (I - M) z = B v + c solved by LU decomposition with partial pivoting, every loop quantity replaced by its explicit solution (docs/architecture.md, \"Algebraic loops\")";
 
 #[derive(Debug, Serialize)]
-struct StateRow {
-    name: String,
-    unit: String,
+struct StateRow<'a> {
+    name: &'a str,
+    unit: &'a str,
     kind: &'static str,
 }
 
 #[derive(Debug, Serialize)]
-struct SignalRow {
-    name: String,
-    unit: String,
+struct SignalRow<'a> {
+    name: &'a str,
+    unit: &'a str,
 }
 
 #[derive(Debug, Serialize)]
@@ -250,31 +262,31 @@ struct CausalityRow {
     chosen_at_resistors: usize,
 }
 
-impl Info {
-    fn new(f: &Label, model: &Model) -> Info {
+impl<'a> Info<'a> {
+    fn new(f: &'a Label, model: &'a Model) -> Info<'a> {
         let c = model.causality();
         let count = |p: fn(&Reason) -> bool| c.reasons.iter().filter(|r| p(r)).count();
         let states: Vec<StateRow> = model
             .states()
             .iter()
             .map(|s| StateRow {
-                name: s.name.clone(),
-                unit: s.unit.clone(),
+                name: &s.name,
+                unit: &s.unit,
                 kind: s.kind.as_str(),
             })
             .collect();
-        let signals = |v: &[bondsim_engine::SignalInfo]| {
+        let signals = |v: &'a [bondsim_engine::SignalInfo]| {
             v.iter()
                 .map(|s| SignalRow {
-                    name: s.name.clone(),
-                    unit: s.unit.clone(),
+                    name: &s.name,
+                    unit: &s.unit,
                 })
                 .collect()
         };
         Info {
-            file: f.file.clone(),
-            name: f.name.clone(),
-            description: f.description.clone(),
+            file: &f.file,
+            name: f.name.as_deref(),
+            description: f.description.as_deref(),
             energy_states: model.energy_state_count(),
             auxiliary_states: model.state_count() - model.energy_state_count(),
             states,
@@ -373,29 +385,29 @@ impl Info {
         // Columns as wide as their widest entry, in characters, capped so
         // one very long name neither pads every line nor exceeds what the
         // formatter's width argument allows (it panics from 65 536).
-        let width = |names: &mut dyn Iterator<Item = &String>| {
+        let width = |names: &mut dyn Iterator<Item = &str>| {
             names
                 .map(|n| n.chars().count())
                 .max()
                 .unwrap_or(0)
                 .min(MAX_COLUMN)
         };
-        let w = width(&mut self.states.iter().map(|s| &s.name));
-        let wu = width(&mut self.states.iter().map(|s| &s.unit)).max(1);
+        let w = width(&mut self.states.iter().map(|s| s.name));
+        let wu = width(&mut self.states.iter().map(|s| s.unit)).max(1);
         for s in &self.states {
             writeln!(
                 out,
                 "  {}  {}  {}",
-                pad(&s.name, w),
-                pad(unit(&s.unit), wu),
+                Pad(s.name, w),
+                Pad(unit(s.unit), wu),
                 s.kind
             )?;
         }
         for (title, rows) in [("inputs", &self.inputs), ("outputs", &self.outputs)] {
             writeln!(out, "{title}: {}", rows.len())?;
-            let w = width(&mut rows.iter().map(|s| &s.name));
+            let w = width(&mut rows.iter().map(|s| s.name));
             for s in rows {
-                writeln!(out, "  {}  {}", pad(&s.name, w), unit(&s.unit))?;
+                writeln!(out, "  {}  {}", Pad(s.name, w), unit(s.unit))?;
             }
         }
         Ok(())
@@ -421,13 +433,18 @@ fn names(v: &[String]) -> String {
     s
 }
 
-/// `s` followed by spaces up to `width` characters.
-fn pad(s: &str, width: usize) -> String {
-    let n = s.chars().count();
-    let mut out = String::with_capacity(s.len() + width.saturating_sub(n));
-    out.push_str(s);
-    out.extend(std::iter::repeat_n(' ', width.saturating_sub(n)));
-    out
+/// `s` followed by spaces up to `width` characters (written in place, no
+/// intermediate string).
+struct Pad<'a>(&'a str, usize);
+
+impl std::fmt::Display for Pad<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.0)?;
+        for _ in self.0.chars().count()..self.1 {
+            f.write_char(' ')?;
+        }
+        Ok(())
+    }
 }
 
 fn unit(u: &str) -> &str {

@@ -2,6 +2,7 @@
 //! effort = "from" | "to" }`, each end `element`, `two_port:1`,
 //! `two_port:2` or `instance:port`.
 
+use std::fmt;
 use std::ops::Range;
 
 use toml::Spanned;
@@ -11,19 +12,20 @@ use crate::causality::End;
 
 const SHAPE: &str = "expected `[\"from\", \"to\"]` or a table `{ from = \"...\", to = \"...\" }` with optional `name` and `effort` (\"from\" or \"to\": the end that imposes the effort)";
 
-/// One end as written: a name and an optional port part after `:`.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub(crate) struct EndRef {
-    pub name: String,
-    pub port: Option<String>,
+/// One end as written: a name and an optional port part after `:`
+/// (borrowed from the file).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct EndRef<'a> {
+    pub name: &'a str,
+    pub port: Option<&'a str>,
 }
 
-impl EndRef {
+impl<'a> EndRef<'a> {
     fn parse(
         rep: Reporter<'_>,
-        item: &str,
+        item: &dyn fmt::Display,
         span: &Range<usize>,
-        s: &str,
+        s: &'a str,
     ) -> Result<Self, FormatError> {
         let bad = |expected: &str| {
             rep.at(
@@ -49,60 +51,92 @@ impl EndRef {
                 "expected `element`, `two_port:1`, `two_port:2` or `instance:port`",
             ));
         }
-        Ok(EndRef {
-            name: name.to_string(),
-            port: port.map(str::to_string),
-        })
+        Ok(EndRef { name, port })
     }
 }
 
-impl std::fmt::Display for EndRef {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match &self.port {
+impl fmt::Display for EndRef<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self.port {
             Some(p) => write!(f, "{}:{p}", self.name),
-            None => write!(f, "{}", self.name),
+            None => f.write_str(self.name),
         }
     }
 }
 
-/// A parsed bond entry.
-pub(crate) struct BondPlan {
-    pub from: EndRef,
-    pub to: EndRef,
-    pub name: Option<String>,
+/// `PREFIXbonds[INDEX]`, formatted only when an error names it.
+#[derive(Clone, Copy)]
+struct Base<'a> {
+    prefix: &'a str,
+    index: usize,
+}
+
+impl fmt::Display for Base<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}bonds[{}]", self.prefix, self.index)
+    }
+}
+
+/// A parsed bond entry, borrowing its names from the file.
+pub(crate) struct BondPlan<'a> {
+    pub from: EndRef<'a>,
+    pub to: EndRef<'a>,
+    pub name: Option<&'a str>,
     pub effort: Option<End>,
     pub span: Range<usize>,
-    /// Item name for errors: `bonds[3] (a -> b)`.
-    pub item: String,
+    base: Base<'a>,
+}
+
+impl BondPlan<'_> {
+    /// The item name for errors: `bonds[3] (a -> b)`, `bonds[3] `x` (a ->
+    /// b)` for a named bond (formatted when displayed).
+    pub fn item(&self) -> BondItem<'_> {
+        BondItem(self)
+    }
+}
+
+/// See [`BondPlan::item`].
+#[derive(Clone, Copy)]
+pub(crate) struct BondItem<'p>(&'p BondPlan<'p>);
+
+impl fmt::Display for BondItem<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let p = self.0;
+        match p.name {
+            Some(n) => write!(f, "{} `{n}` ({} -> {})", p.base, p.from, p.to),
+            None => write!(f, "{} ({} -> {})", p.base, p.from, p.to),
+        }
+    }
 }
 
 /// Parses one entry of a `bonds` array. `prefix` is the scope's key prefix.
-pub(crate) fn parse(
+pub(crate) fn parse<'a>(
     rep: Reporter<'_>,
-    prefix: &str,
+    prefix: &'a str,
     index: usize,
-    v: &Spanned<toml::Value>,
-) -> Result<BondPlan, FormatError> {
+    v: &'a Spanned<toml::Value>,
+) -> Result<BondPlan<'a>, FormatError> {
     let span = v.span();
-    let base = format!("{prefix}bonds[{index}]");
+    let base = Base { prefix, index };
     let bad = |expected: String| {
         rep.at(
             Some(span.clone()),
-            &base,
+            base,
             FormatErrorKind::BadBond { expected },
         )
     };
     let (from, to, name, effort) = match v.get_ref() {
-        toml::Value::Array(a) => {
-            let ends: Vec<&str> = a.iter().filter_map(|x| x.as_str()).collect();
-            if a.len() != 2 || ends.len() != 2 {
+        toml::Value::Array(a) => match a.as_slice() {
+            [toml::Value::String(from), toml::Value::String(to)] => {
+                (from.as_str(), to.as_str(), None, None)
+            }
+            _ => {
                 return Err(bad(format!(
                     "found an array of {} item(s); {SHAPE}",
                     a.len()
                 )));
             }
-            (ends[0].to_string(), ends[1].to_string(), None, None)
-        }
+        },
         toml::Value::Table(t) => {
             for k in t.keys() {
                 if !["from", "to", "name", "effort"].contains(&k.as_str()) {
@@ -116,10 +150,10 @@ pub(crate) fn parse(
                     ));
                 }
             }
-            let get = |k: &str| -> Result<Option<String>, FormatError> {
+            let get = |k: &str| -> Result<Option<&'a str>, FormatError> {
                 match t.get(k) {
                     None => Ok(None),
-                    Some(toml::Value::String(s)) => Ok(Some(s.clone())),
+                    Some(toml::Value::String(s)) => Ok(Some(s.as_str())),
                     Some(other) => Err(rep.at(
                         Some(span.clone()),
                         format!("{base}.{k}"),
@@ -135,7 +169,7 @@ pub(crate) fn parse(
             let missing = |k: &str| {
                 rep.at(
                     Some(span.clone()),
-                    &base,
+                    base,
                     FormatErrorKind::MissingKey {
                         key: k.to_string(),
                         expected: "the name of an element, `two_port:1|2` or `instance:port`"
@@ -145,7 +179,7 @@ pub(crate) fn parse(
             };
             let from = get("from")?.ok_or_else(|| missing("from"))?;
             let to = get("to")?.ok_or_else(|| missing("to"))?;
-            let effort = match get("effort")?.as_deref() {
+            let effort = match get("effort")? {
                 None => None,
                 Some("from") => Some(End::From),
                 Some("to") => Some(End::To),
@@ -165,18 +199,14 @@ pub(crate) fn parse(
         }
         other => return Err(bad(format!("found a {}; {SHAPE}", other.type_str()))),
     };
-    let from = EndRef::parse(rep, &base, &span, &from)?;
-    let to = EndRef::parse(rep, &base, &span, &to)?;
-    let item = match &name {
-        Some(n) => format!("{base} `{n}` ({from} -> {to})"),
-        None => format!("{base} ({from} -> {to})"),
-    };
+    let from = EndRef::parse(rep, &base, &span, from)?;
+    let to = EndRef::parse(rep, &base, &span, to)?;
     Ok(BondPlan {
         from,
         to,
         name,
         effort,
         span,
-        item,
+        base,
     })
 }

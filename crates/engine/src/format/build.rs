@@ -2,14 +2,16 @@
 //! signal ports, elements, instances of fragments (built recursively), bonds,
 //! detectors, auxiliary states, modulation, bindings, outputs and ports.
 
-use std::collections::HashMap;
+use rustc_hash::FxHashMap as HashMap;
+use std::borrow::Cow;
+use std::fmt;
 use std::ops::Range;
 use std::rc::Rc;
 
 use toml::Spanned;
 
 use super::bond::{self, EndRef};
-use super::element::{self, Kind, Pending};
+use super::element::{self, Dotted, Kind, Pending};
 use super::error::{FormatError, FormatErrorKind, Reporter, list};
 use super::params::Env;
 use super::spec::{FileSpec, InstanceSpec, Scope, in_file_order};
@@ -19,8 +21,10 @@ use crate::error::BuildError;
 use crate::graph::{BondGraph, Instance};
 use crate::handles::{BondId, NodeId, SignalId};
 use crate::signal::SignalKind;
+use crate::source::LineIndex;
 
-/// Where an item was defined: its key path and its place in the file.
+/// Where an item was defined, as reported: its key path and its place in
+/// the file.
 #[derive(Clone, Debug)]
 pub(crate) struct Loc {
     pub item: String,
@@ -28,13 +32,155 @@ pub(crate) struct Loc {
     pub column: usize,
 }
 
-/// The definitions of the items of a built graph, by path name.
+/// Which table of its scope an item was defined in.
+#[derive(Clone, Copy, Debug)]
+pub(crate) enum What {
+    Input,
+    SignalPort,
+    /// An element or a detector.
+    Element,
+    Aux,
+    /// `instance[i]`.
+    Instance(u32),
+    /// `bonds[i]`.
+    Bond(u32),
+}
+
+/// Where an item was defined, kept compact: the item's key path and line
+/// are made from it only when an error or a caller asks
+/// ([`Locations::loc`]), so a file that loads formats none of them.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Site {
+    /// Byte offset of the definition.
+    pub offset: usize,
+    /// The scope (index into [`Locations::scopes`]).
+    pub scope: u32,
+    /// Length of the instance path (`a.b.`) in front of the local name.
+    pub path_len: u32,
+    pub what: What,
+}
+
+/// The definitions of the items of a built graph, by handle index (their
+/// names are the graph's).
 #[derive(Clone, Debug, Default)]
 pub(crate) struct Locations {
-    pub elements: HashMap<String, Loc>,
-    pub bonds: HashMap<String, Loc>,
-    pub signals: HashMap<String, Loc>,
-    pub instances: HashMap<String, Loc>,
+    /// By element index.
+    pub elements: Vec<Option<Site>>,
+    /// By bond index.
+    pub bonds: Vec<Option<Site>>,
+    /// By signal index (`t` has none).
+    pub signals: Vec<Option<Site>>,
+    /// By instance path name.
+    pub instances: HashMap<String, Site>,
+    /// Fragment name of each scope; `None` (index 0) is the top level.
+    pub scopes: Vec<Option<String>>,
+}
+
+fn put(v: &mut Vec<Option<Site>>, index: usize, site: Site) {
+    if v.len() <= index {
+        v.resize(index + 1, None);
+    }
+    v[index] = Some(site);
+}
+
+impl Locations {
+    fn element(&self, g: &BondGraph, name: &str) -> Option<Site> {
+        let id = g.node_by_name(name)?;
+        self.elements.get(id.index()).copied().flatten()
+    }
+    fn signal(&self, g: &BondGraph, name: &str) -> Option<Site> {
+        let id = g.signal_by_name(name)?;
+        self.signals.get(id.index()).copied().flatten()
+    }
+
+    /// The element `name`'s definition, reported.
+    pub(crate) fn element_loc(
+        &self,
+        g: &BondGraph,
+        text: &str,
+        lines: &LineIndex,
+        name: &str,
+    ) -> Option<Loc> {
+        self.element(g, name)
+            .map(|s| self.loc(s, name, text, lines))
+    }
+    /// The bond `name`'s definition, reported.
+    pub(crate) fn bond_loc(
+        &self,
+        g: &BondGraph,
+        text: &str,
+        lines: &LineIndex,
+        name: &str,
+    ) -> Option<Loc> {
+        let id = g.bond_by_name(name)?;
+        let s = self.bonds.get(id.index()).copied().flatten()?;
+        Some(self.loc(s, name, text, lines))
+    }
+    /// The signal `name`'s definition, reported.
+    pub(crate) fn signal_loc(
+        &self,
+        g: &BondGraph,
+        text: &str,
+        lines: &LineIndex,
+        name: &str,
+    ) -> Option<Loc> {
+        self.signal(g, name).map(|s| self.loc(s, name, text, lines))
+    }
+    /// The instance `name`'s definition, reported.
+    pub(crate) fn instance_loc(&self, text: &str, lines: &LineIndex, name: &str) -> Option<Loc> {
+        self.instances
+            .get(name)
+            .map(|s| self.loc(*s, name, text, lines))
+    }
+
+    /// The report of `site`, the definition of the item with path name
+    /// `full`: its key path (inside an instance both, `a.b.spring
+    /// (fragment.f.elements.spring)`), line and column.
+    pub(crate) fn loc(&self, site: Site, full: &str, text: &str, lines: &LineIndex) -> Loc {
+        let (line, column) = lines.line_col(text, site.offset);
+        let frag = self
+            .scopes
+            .get(site.scope as usize)
+            .and_then(|s| s.as_deref());
+        let prefix = frag.map(|f| format!("fragment.{f}.")).unwrap_or_default();
+        let local = full.get(site.path_len as usize..).unwrap_or(full);
+        let item = match site.what {
+            What::Input => format!("{prefix}inputs.{local}"),
+            What::SignalPort => format!("{prefix}signal_ports.{local}"),
+            What::Element => format!("{prefix}elements.{local}"),
+            What::Aux => format!("{prefix}aux.{local}"),
+            What::Instance(i) => format!("{prefix}instance[{i}] `{local}`"),
+            What::Bond(i) => bond_item(text, frag, &prefix, i as usize),
+        };
+        let item = if site.path_len == 0 {
+            item
+        } else {
+            format!("{full} ({item})")
+        };
+        Loc { item, line, column }
+    }
+}
+
+/// The item name of bond `index` of a scope, as the builder gave it in its
+/// own errors (`bonds[3] (a -> b)`): the file is read again, which only an
+/// error report does.
+fn bond_item(text: &str, fragment: Option<&str>, prefix: &str, index: usize) -> String {
+    let again = || -> Option<String> {
+        let spec: FileSpec = toml::from_str(text).ok()?;
+        let bonds = match fragment {
+            None => &spec.bonds,
+            Some(f) => &spec.fragment.get(f)?.get_ref().bonds,
+        };
+        let lines = std::sync::OnceLock::new();
+        let rep = Reporter {
+            file: "",
+            text,
+            lines: &lines,
+        };
+        let plan = bond::parse(rep, prefix, index, bonds.get(index)?).ok()?;
+        Some(plan.item().to_string())
+    };
+    again().unwrap_or_else(|| format!("{prefix}bonds[{index}]"))
 }
 
 /// What a built scope offers its parent: its power and signal ports.
@@ -52,6 +198,8 @@ pub(crate) struct Builder<'a> {
     pub file: &'a FileSpec,
     pub global: Rc<Env>,
     pub stack: Vec<String>,
+    /// Scope index of each fragment built so far.
+    pub scope_ids: HashMap<&'a str, u32>,
 }
 
 const NAME_RULE: &str = "expected letters, digits, `_` or `-` (no `.`, `:` or spaces: `.` separates instance paths and `:` ports)";
@@ -59,7 +207,7 @@ const NAME_RULE: &str = "expected letters, digits, `_` or `-` (no `.`, `:` or sp
 fn check_name(
     rep: Reporter<'_>,
     name: &str,
-    item: &str,
+    item: &dyn fmt::Display,
     span: Range<usize>,
 ) -> Result<(), FormatError> {
     if name == "t" {
@@ -82,6 +230,40 @@ fn check_name(
     Ok(())
 }
 
+/// `PREFIXTABLE.NAME`, the key path of an item, formatted only when an
+/// error names it.
+#[derive(Clone, Copy)]
+struct Item<'a> {
+    prefix: &'a str,
+    table: &'static str,
+    name: &'a str,
+}
+
+impl fmt::Display for Item<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}{}.{}", self.prefix, self.table, self.name)
+    }
+}
+
+/// `PREFIXTABLE[INDEX]`, formatted only when an error names it.
+#[derive(Clone, Copy)]
+struct Indexed<'a> {
+    prefix: &'a str,
+    table: &'static str,
+    index: usize,
+}
+
+impl fmt::Display for Indexed<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}{}[{}]", self.prefix, self.table, self.index)
+    }
+}
+
+/// The line of an already placed item, for "first defined at" notes.
+fn first_line(rep: Reporter<'_>, site: Option<Site>) -> Option<usize> {
+    site.map(|s| rep.line(s.offset))
+}
+
 struct PlacedInstance<'s> {
     instance: Instance,
     spec: &'s Spanned<InstanceSpec>,
@@ -90,18 +272,33 @@ struct PlacedInstance<'s> {
     signal_ports: Vec<String>,
 }
 
-impl Builder<'_> {
-    /// Where `item` (a key path) is, for the item with path name `full`:
-    /// inside an instance the message names both, `a.b.spring
-    /// (fragment.f.elements.spring)`.
-    fn loc(&self, path: &str, full: &str, item: String, span: &Range<usize>) -> Loc {
-        let (line, column) = self.rep.line_col(span.start);
-        let item = if path.is_empty() {
-            item
-        } else {
-            format!("{full} ({item})")
-        };
-        Loc { item, line, column }
+/// `path` + `name` (the path name of an item of the scope at `path`),
+/// borrowed at the top level, where the path is empty.
+fn full_name<'n>(path: &str, name: &'n str) -> Cow<'n, str> {
+    if path.is_empty() {
+        Cow::Borrowed(name)
+    } else {
+        let mut s = String::with_capacity(path.len() + name.len());
+        s.push_str(path);
+        s.push_str(name);
+        Cow::Owned(s)
+    }
+}
+
+impl<'a> Builder<'a> {
+    /// The scope index of `fragment` (`None`: the top level).
+    fn scope_id(&mut self, locs: &mut Locations, fragment: Option<&'a str>) -> u32 {
+        if locs.scopes.is_empty() {
+            locs.scopes.push(None);
+        }
+        let Some(f) = fragment else { return 0 };
+        if let Some(id) = self.scope_ids.get(f) {
+            return *id;
+        }
+        let id = locs.scopes.len() as u32;
+        locs.scopes.push(Some(f.to_string()));
+        self.scope_ids.insert(f, id);
+        id
     }
 
     /// Builds one scope with the evaluated parameters `env` into `g`, every
@@ -111,22 +308,33 @@ impl Builder<'_> {
         &mut self,
         g: &mut BondGraph,
         locs: &mut Locations,
-        scope: &Scope<'_>,
+        scope: &Scope<'a>,
         env: &Env,
         path: &str,
     ) -> Result<ScopePorts, FormatError> {
         let rep = self.rep;
         let p = scope.prefix.as_str();
+        let scope_id = self.scope_id(locs, scope.fragment);
+        let site = |offset: usize, what: What| Site {
+            offset,
+            scope: scope_id,
+            path_len: path.len() as u32,
+            what,
+        };
         let full = |name: &str| format!("{path}{name}");
         let mut own_signal_ports: Vec<(String, SignalId)> = Vec::new();
-        let dup_signal = |name: &str, item: &str, span: Range<usize>, locs: &Locations| {
+        let dup_signal = |name: &str,
+                          item: &dyn fmt::Display,
+                          span: Range<usize>,
+                          g: &BondGraph,
+                          locs: &Locations| {
             rep.at(
                 Some(span),
                 item,
                 FormatErrorKind::DuplicateName {
                     name: name.to_string(),
                     what: "signal",
-                    first_line: locs.signals.get(&full(name)).map(|l| l.line),
+                    first_line: first_line(rep, locs.signal(g, &full(name))),
                 },
             )
         };
@@ -138,54 +346,69 @@ impl Builder<'_> {
         }
         for (table, map) in signal_tables {
             for (name, spec) in in_file_order(map) {
-                let item = format!("{p}{table}.{name}");
+                let item = Item {
+                    prefix: p,
+                    table,
+                    name,
+                };
                 check_name(rep, name, &item, spec.span())?;
                 let unit = &spec.get_ref().unit;
-                let fname = full(name);
+                let fname = full_name(path, name);
                 let made = if table == "inputs" {
                     g.input(&fname, unit)
                 } else {
                     g.port_signal(&fname, unit)
                 };
-                let id = made.map_err(|_| dup_signal(name, &item, spec.span(), locs))?;
+                let id = made.map_err(|_| dup_signal(name, &item, spec.span(), g, locs))?;
                 if table != "inputs" {
                     own_signal_ports.push((name.clone(), id));
                 }
-                let loc = self.loc(path, &fname, item, &spec.span());
-                locs.signals.insert(fname, loc);
+                let what = if table == "inputs" {
+                    What::Input
+                } else {
+                    What::SignalPort
+                };
+                put(&mut locs.signals, id.index(), site(spec.span().start, what));
             }
         }
 
         // 2. Elements (detectors wait for the bonds).
         struct Placed<'s> {
             name: &'s str,
-            item: String,
             spec: &'s Spanned<Box<super::spec::ElementSpec>>,
             kind: Kind,
             node: Option<NodeId>,
-            unit: String,
+            unit: &'s str,
             pending: Pending,
         }
-        let mut placed: Vec<Placed<'_>> = Vec::new();
-        for (name, spec) in in_file_order(scope.elements) {
-            let item = format!("{p}elements.{name}");
+        let elements = in_file_order(scope.elements);
+        let mut placed: Vec<Placed<'_>> = Vec::with_capacity(elements.len());
+        g.reserve(elements.len(), 0);
+        for (name, spec) in elements {
+            let item = Item {
+                prefix: p,
+                table: "elements",
+                name,
+            };
             check_name(rep, name, &item, spec.span())?;
             let mut plan = element::plan(rep, &item, spec, env)?;
             let node = match plan.engine.take() {
                 Some(kind) => {
-                    let fname = full(name);
+                    let fname = full_name(path, name);
                     let id = g
-                        .add_with_unit(&fname, kind, &plan.unit)
-                        .map_err(|e| rep.at(Some(spec.span()), &item, FormatErrorKind::Build(e)))?;
-                    let loc = self.loc(path, &fname, item.clone(), &spec.span());
-                    locs.elements.insert(fname, loc);
+                        .add_with_unit(&fname, kind, plan.unit)
+                        .map_err(|e| rep.at(Some(spec.span()), item, FormatErrorKind::Build(e)))?;
+                    put(
+                        &mut locs.elements,
+                        id.index(),
+                        site(spec.span().start, What::Element),
+                    );
                     Some(id)
                 }
                 None => None,
             };
             placed.push(Placed {
                 name,
-                item,
                 spec,
                 kind: plan.kind,
                 node,
@@ -196,7 +419,7 @@ impl Builder<'_> {
 
         // 3. Instances of fragments.
         let mut instances: Vec<PlacedInstance<'_>> = Vec::new();
-        let mut instance_index: HashMap<&str, usize> = HashMap::new();
+        let mut instance_index: HashMap<&str, usize> = HashMap::default();
         for (i, inst) in scope.instances.iter().enumerate() {
             let spec = inst.get_ref();
             let name = spec.name.get_ref();
@@ -204,10 +427,8 @@ impl Builder<'_> {
             check_name(rep, name, &item, spec.name.span())?;
             let fname = full(name);
             let first = locs
-                .elements
-                .get(&fname)
-                .or_else(|| locs.instances.get(&fname))
-                .map(|l| l.line);
+                .element(g, &fname)
+                .or_else(|| locs.instances.get(&fname).copied());
             if first.is_some() {
                 return Err(rep.at(
                     Some(spec.name.span()),
@@ -215,12 +436,12 @@ impl Builder<'_> {
                     FormatErrorKind::DuplicateName {
                         name: name.clone(),
                         what: "element or instance",
-                        first_line: first,
+                        first_line: first_line(rep, first),
                     },
                 ));
             }
             let frag_name = spec.fragment.get_ref();
-            let Some(frag) = self.file.fragment.get(frag_name) else {
+            let Some((frag_key, frag)) = self.file.fragment.get_key_value(frag_name) else {
                 return Err(rep.at(
                     Some(spec.fragment.span()),
                     format!("{item}.fragment"),
@@ -240,7 +461,7 @@ impl Builder<'_> {
                 ));
             }
             let frag = frag.get_ref();
-            let mut overrides = HashMap::new();
+            let mut overrides = HashMap::default();
             for (k, v) in &spec.parameters {
                 let key_item = format!("{item}.parameters.{k}");
                 if !frag.parameters.contains_key(k) {
@@ -257,7 +478,7 @@ impl Builder<'_> {
                 }
                 overrides.insert(k.clone(), env.eval(rep, &key_item, v)?);
             }
-            let fscope = frag.scope(frag_name);
+            let fscope = frag.scope(frag_key);
             let fenv = Env::scope(
                 rep,
                 &fscope.prefix,
@@ -272,8 +493,8 @@ impl Builder<'_> {
             let port_names = built.ports.iter().map(|(n, _)| n.clone()).collect();
             let signal_port_names = built.signal_ports.iter().map(|(n, _)| n.clone()).collect();
             let instance = Instance::from_parts(name, built.ports, built.signal_ports);
-            let loc = self.loc(path, &fname, item.clone(), &inst.span());
-            locs.instances.insert(fname, loc);
+            locs.instances
+                .insert(fname, site(inst.span().start, What::Instance(i as u32)));
             instance_index.insert(name.as_str(), instances.len());
             instances.push(PlacedInstance {
                 instance,
@@ -285,41 +506,47 @@ impl Builder<'_> {
         }
 
         // 4. Bonds.
-        // (end, end) of each bond drawn so far, ordered, with its line.
+        // (end, end) of each bond drawn so far, ordered, with its offset.
         type End = (NodeId, Option<u8>);
-        let mut seen: HashMap<(End, End), usize> = HashMap::new();
+        let mut seen: HashMap<(End, End), usize> = HashMap::default();
+        seen.reserve(scope.bonds.len());
+        g.reserve(0, scope.bonds.len());
         for (i, b) in scope.bonds.iter().enumerate() {
             let plan = bond::parse(rep, p, i, b)?;
+            let item = plan.item();
             let lookup = Lookup {
                 g,
                 path,
                 instances: &instances,
                 index: &instance_index,
             };
-            let from = self.resolve_end(&lookup, scope, &plan.from, &plan.item, &plan.span)?;
-            let to = self.resolve_end(&lookup, scope, &plan.to, &plan.item, &plan.span)?;
+            let from = self.resolve_end(&lookup, scope, &plan.from, &item, &plan.span)?;
+            let to = self.resolve_end(&lookup, scope, &plan.to, &item, &plan.span)?;
             let (ka, kb) = ((from.node, from.port), (to.node, to.port));
             let key = if ka <= kb { (ka, kb) } else { (kb, ka) };
             if let Some(first) = seen.get(&key) {
                 return Err(rep.at(
                     Some(plan.span.clone()),
-                    &plan.item,
+                    item,
                     FormatErrorKind::DuplicateBond {
                         a: plan.from.to_string(),
                         b: plan.to.to_string(),
-                        first_line: Some(*first),
+                        first_line: Some(rep.line(*first)),
                     },
                 ));
             }
-            seen.insert(key, rep.line(&plan.span));
-            let made = match &plan.name {
+            seen.insert(key, plan.span.start);
+            let made = match plan.name {
                 Some(n) => {
-                    check_name(rep, n, &plan.item, plan.span.clone())?;
-                    g.bond_named(&full(n), from, to)
+                    check_name(rep, n, &item, plan.span.clone())?;
+                    g.bond_named(&full_name(path, n), from, to)
                 }
                 None => {
-                    let local = g.default_bond_name(from, to, path);
-                    g.bond_named(&full(&local), from, to)
+                    let mut name = g.default_bond_name(from, to, path);
+                    if !path.is_empty() {
+                        name.insert_str(0, path);
+                    }
+                    g.bond_named_owned(name, from, to)
                 }
             };
             let id = made.map_err(|e| {
@@ -334,39 +561,46 @@ impl Builder<'_> {
                     },
                     other => FormatErrorKind::Build(other),
                 };
-                rep.at(Some(plan.span.clone()), &plan.item, kind)
+                rep.at(Some(plan.span.clone()), item, kind)
             })?;
-            let bname = g.bond_info(id).name.clone();
-            if let Some(first) = locs.bonds.get(&bname) {
+            // Bond names are unique in a file: the graph indexes the first
+            // bond of each name, which is this one unless the name repeats.
+            let bname = &g.bond_info(id).name;
+            if let Some(first) = g.bond_by_name(bname).filter(|f| *f != id) {
+                let first = locs.bonds.get(first.index()).copied().flatten();
                 return Err(rep.at(
                     Some(plan.span.clone()),
-                    &plan.item,
+                    item,
                     FormatErrorKind::DuplicateName {
-                        name: bname,
+                        name: bname.clone(),
                         what: "bond (give one of them a `name`)",
-                        first_line: Some(first.line),
+                        first_line: first_line(rep, first),
                     },
                 ));
             }
             if let Some(end) = plan.effort {
                 g.pin_causality(id, end).map_err(|e| {
-                    rep.at(
-                        Some(plan.span.clone()),
-                        &plan.item,
-                        FormatErrorKind::Build(e),
-                    )
+                    rep.at(Some(plan.span.clone()), item, FormatErrorKind::Build(e))
                 })?;
             }
-            let loc = self.loc(path, &bname, plan.item.clone(), &plan.span);
-            locs.bonds.insert(bname, loc);
+            put(
+                &mut locs.bonds,
+                id.index(),
+                site(plan.span.start, What::Bond(i as u32)),
+            );
         }
 
         // 5. Detectors.
         for pl in placed.iter().filter(|pl| pl.kind.is_detector()) {
             let spec = pl.spec.get_ref();
+            let item = Item {
+                prefix: p,
+                table: "elements",
+                name: pl.name,
+            };
             let Some(bond_ref) = &spec.bond else { continue };
             let bname = bond_ref.get_ref();
-            let Some(bid) = g.bond_by_name(&full(bname)) else {
+            let Some(bid) = g.bond_by_name(&full_name(path, bname)) else {
                 let mut names: Vec<String> = g
                     .bonds()
                     .filter_map(|(_, b)| b.name.strip_prefix(path))
@@ -376,7 +610,7 @@ impl Builder<'_> {
                 names.sort();
                 return Err(rep.at(
                     Some(bond_ref.span()),
-                    format!("{}.bond", pl.item),
+                    format!("{item}.bond"),
                     FormatErrorKind::UnknownBond {
                         name: bname.clone(),
                         available: list(&names),
@@ -385,38 +619,48 @@ impl Builder<'_> {
             };
             let bid: BondId = bid;
             let output = spec.output.as_ref().is_none_or(|o| *o.get_ref());
-            let fname = full(pl.name);
+            let fname = full_name(path, pl.name);
             let made = match (pl.kind, output) {
-                (Kind::De, true) => g.effort_detector(&fname, &pl.unit, bid),
-                (Kind::De, false) => g.effort_of(&fname, &pl.unit, bid),
-                (_, true) => g.flow_detector(&fname, &pl.unit, bid),
-                (_, false) => g.flow_of(&fname, &pl.unit, bid),
+                (Kind::De, true) => g.effort_detector(&fname, pl.unit, bid),
+                (Kind::De, false) => g.effort_of(&fname, pl.unit, bid),
+                (_, true) => g.flow_detector(&fname, pl.unit, bid),
+                (_, false) => g.flow_of(&fname, pl.unit, bid),
             };
-            made.map_err(|_| dup_signal(pl.name, &pl.item, pl.spec.span(), locs))?;
-            let loc = self.loc(path, &fname, pl.item.clone(), &pl.spec.span());
-            locs.signals.insert(fname, loc);
+            let id = made.map_err(|_| dup_signal(pl.name, &item, pl.spec.span(), g, locs))?;
+            put(
+                &mut locs.signals,
+                id.index(),
+                site(pl.spec.span().start, What::Element),
+            );
         }
 
         // 6. Auxiliary states (created first, so that they may refer to
         // each other).
         let mut aux_ids = Vec::new();
         for (name, spec) in in_file_order(scope.aux) {
-            let item = format!("{p}aux.{name}");
+            let item = Item {
+                prefix: p,
+                table: "aux",
+                name,
+            };
             check_name(rep, name, &item, spec.span())?;
-            let fname = full(name);
+            let fname = full_name(path, name);
             let id = g
                 .aux_state_deferred(&fname, &spec.get_ref().unit)
-                .map_err(|_| dup_signal(name, &item, spec.span(), locs))?;
-            let loc = self.loc(path, &fname, item.clone(), &spec.span());
-            locs.signals.insert(fname, loc);
+                .map_err(|_| dup_signal(name, &item, spec.span(), g, locs))?;
+            put(
+                &mut locs.signals,
+                id.index(),
+                site(spec.span().start, What::Aux),
+            );
             aux_ids.push((id, item, spec));
         }
         for (id, item, spec) in aux_ids {
             let a = spec.get_ref();
             let target =
-                resolve_signal(rep, g, path, &a.integral_of, &format!("{item}.integral_of"))?;
+                resolve_signal(rep, g, path, &a.integral_of, &Dotted(&item, "integral_of"))?;
             g.set_aux_derivative(id, target)
-                .map_err(|e| rep.at(Some(spec.span()), &item, FormatErrorKind::Build(e)))?;
+                .map_err(|e| rep.at(Some(spec.span()), item, FormatErrorKind::Build(e)))?;
             if a.output {
                 g.signals[id.index()].is_output = true;
             }
@@ -425,10 +669,15 @@ impl Builder<'_> {
         // 7. Modulation of the modulated elements.
         for pl in &placed {
             let Some(node) = pl.node else { continue };
+            let item = Item {
+                prefix: p,
+                table: "elements",
+                name: pl.name,
+            };
             match &pl.pending {
                 Pending::None => {}
                 Pending::Modulus(sig) => {
-                    let s = resolve_signal(rep, g, path, sig, &format!("{}.signal", pl.item))?;
+                    let s = resolve_signal(rep, g, path, sig, &Dotted(&item, "signal"))?;
                     let kind = &mut g.nodes[node.index()].kind;
                     *kind = match kind {
                         ElementKind::Se(_) => ElementKind::Se(Modulus::Signal(s)),
@@ -446,7 +695,7 @@ impl Builder<'_> {
                             g,
                             path,
                             &named,
-                            &format!("{}.modulation", pl.item),
+                            &Dotted(&item, "modulation"),
                         )?);
                     }
                     if let ElementKind::R { modulation, .. } = &mut g.nodes[node.index()].kind {
@@ -501,21 +750,25 @@ impl Builder<'_> {
 
         // 9. Outputs.
         for (i, o) in scope.outputs.iter().enumerate() {
-            let s = resolve_signal(rep, g, path, o, &format!("{p}outputs[{i}]"))?;
-            g.mark_output(s).map_err(|e| {
-                rep.at(
-                    Some(o.span()),
-                    format!("{p}outputs[{i}]"),
-                    FormatErrorKind::Build(e),
-                )
-            })?;
+            let item = Indexed {
+                prefix: p,
+                table: "outputs",
+                index: i,
+            };
+            let s = resolve_signal(rep, g, path, o, &item)?;
+            g.mark_output(s)
+                .map_err(|e| rep.at(Some(o.span()), item, FormatErrorKind::Build(e)))?;
         }
 
         // 10. Power ports of a fragment.
         let mut ports = Vec::new();
         if let Some(table) = scope.ports {
             for (name, target) in in_file_order(table) {
-                let item = format!("{p}ports.{name}");
+                let item = Item {
+                    prefix: p,
+                    table: "ports",
+                    name,
+                };
                 check_name(rep, name, &item, target.span())?;
                 let span = target.span();
                 let end = parse_port_target(rep, &item, &span, target.get_ref())?;
@@ -540,8 +793,8 @@ impl Builder<'_> {
         &self,
         lookup: &Lookup<'_, '_>,
         scope: &Scope<'_>,
-        end: &EndRef,
-        item: &str,
+        end: &EndRef<'_>,
+        item: &dyn fmt::Display,
         span: &Range<usize>,
     ) -> Result<PortRef, FormatError> {
         let rep = self.rep;
@@ -558,9 +811,9 @@ impl Builder<'_> {
             )
         };
         if !end.name.contains('.') {
-            if let Some(node) = g.node_by_name(&format!("{}{}", lookup.path, end.name)) {
+            if let Some(node) = g.node_by_name(&full_name(lookup.path, end.name)) {
                 let el = g.element(node);
-                return match (el.kind.port_count(), end.port.as_deref()) {
+                return match (el.kind.port_count(), end.port) {
                     (Some(n), port) if n >= 2 => {
                         match port
                             .and_then(|p| p.parse::<u8>().ok())
@@ -589,8 +842,8 @@ impl Builder<'_> {
                     ))),
                 };
             }
-            if let Some(pi) = lookup.index.get(end.name.as_str()).map(|i| &instances[*i]) {
-                let Some(port) = &end.port else {
+            if let Some(pi) = lookup.index.get(end.name).map(|i| &instances[*i]) {
+                let Some(port) = end.port else {
                     return Err(bad(format!(
                         "instance `{0}` is bonded through its ports: expected `{0}:PORT` with PORT one of {1}",
                         end.name,
@@ -602,9 +855,9 @@ impl Builder<'_> {
                         Some(span.clone()),
                         item,
                         FormatErrorKind::UnknownPort {
-                            instance: end.name.clone(),
+                            instance: end.name.to_string(),
                             what: "power port",
-                            port: port.clone(),
+                            port: port.to_string(),
                             available: list(&pi.ports),
                         },
                     )
@@ -626,7 +879,7 @@ impl Builder<'_> {
             Some(span.clone()),
             item,
             FormatErrorKind::UnknownElement {
-                name: end.name.clone(),
+                name: end.name.to_string(),
                 scope: scope.fragment.map(str::to_string),
                 available: list(&available),
             },
@@ -634,17 +887,17 @@ impl Builder<'_> {
     }
 }
 
-fn parse_port_target(
+fn parse_port_target<'s>(
     rep: Reporter<'_>,
-    item: &str,
+    item: &dyn fmt::Display,
     span: &Range<usize>,
-    s: &str,
-) -> Result<EndRef, FormatError> {
+    s: &'s str,
+) -> Result<EndRef<'s>, FormatError> {
     let (name, port) = match s.split_once(':') {
-        Some((n, p)) => (n.trim(), Some(p.trim().to_string())),
+        Some((n, p)) => (n.trim(), Some(p.trim())),
         None => (s.trim(), None),
     };
-    if name.is_empty() || port.as_deref() == Some("") {
+    if name.is_empty() || port == Some("") {
         return Err(rep.at(
             Some(span.clone()),
             item,
@@ -654,13 +907,10 @@ fn parse_port_target(
             },
         ));
     }
-    Ok(EndRef {
-        name: name.to_string(),
-        port,
-    })
+    Ok(EndRef { name, port })
 }
 
-fn reserved_t(rep: Reporter<'_>, item: &str, span: Range<usize>) -> FormatError {
+fn reserved_t(rep: Reporter<'_>, item: &dyn fmt::Display, span: Range<usize>) -> FormatError {
     rep.at(
         Some(span),
         item,
@@ -685,7 +935,7 @@ fn resolve_signal(
     g: &mut BondGraph,
     path: &str,
     name: &Spanned<String>,
-    item: &str,
+    item: &dyn fmt::Display,
 ) -> Result<SignalId, FormatError> {
     let n = name.get_ref();
     if n == "t" {
@@ -693,7 +943,7 @@ fn resolve_signal(
             .time()
             .map_err(|e| rep.at(Some(name.span()), item, FormatErrorKind::Build(e)));
     }
-    if let Some(s) = g.signal_by_name(&format!("{path}{n}")) {
+    if let Some(s) = g.signal_by_name(&full_name(path, n)) {
         return Ok(s);
     }
     let mut names: Vec<String> = g
@@ -712,4 +962,29 @@ fn resolve_signal(
             available: list(&names),
         },
     ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::ModelFile;
+
+    /// A bond's report is made again from the file when asked; it must
+    /// read as the builder's own errors name the bond (inside an instance:
+    /// path name, then the definition).
+    #[test]
+    fn bond_reports_are_made_from_the_file_as_the_builder_names_them() {
+        let text = "bonds = [[\"F\", \"a:p\"]]\n[elements]\nF = { kind = \"Se\", value = 1.0 }\n[[instance]]\nname = \"a\"\nfragment = \"f\"\n[fragment.f]\nports = { p = \"j\" }\nbonds = [\n  { from = \"j\", to = \"m\", name = \"x\" }, [\"j\", \"k\"],\n]\n[fragment.f.elements]\nj = { kind = \"1\" }\nm = { kind = \"I\", m = 2.0 }\nk = { kind = \"C\", k = 2.0 }\n";
+        let f = ModelFile::parse(text, "m.toml").unwrap();
+        let w = f.at(&f.graph);
+        let loc = |n: &str| w.locs.bond_loc(w.graph, w.text, w.lines, n).unwrap();
+        let x = loc("a.x");
+        assert_eq!(x.item, "a.x (fragment.f.bonds[0] `x` (j -> m))");
+        assert_eq!((x.line, x.column), (10, 3));
+        let k = loc("a.k");
+        assert_eq!(k.item, "a.k (fragment.f.bonds[1] (j -> k))");
+        assert_eq!((k.line, k.column), (10, 41));
+        let top = loc("F");
+        assert_eq!(top.item, "bonds[0] (F -> a:p)");
+        assert_eq!((top.line, top.column), (1, 10));
+    }
 }

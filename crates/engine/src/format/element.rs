@@ -1,6 +1,7 @@
 //! Elements: kinds, which keys apply to each kind and law, parameter range
 //! checks, and the engine element each entry becomes.
 
+use std::fmt;
 use std::ops::Range;
 
 use toml::Spanned;
@@ -108,20 +109,30 @@ pub(crate) enum Pending {
 
 /// A parsed element: the engine kind (with placeholder signals for
 /// modulated ones), its state unit, and the signals still to resolve.
-pub(crate) struct Plan {
+pub(crate) struct Plan<'s> {
     pub kind: Kind,
     pub engine: Option<ElementKind>,
-    pub unit: String,
+    pub unit: &'s str,
     pub pending: Pending,
 }
 
+/// `ITEM.KEY`, formatted only when an error names it.
+#[derive(Clone, Copy)]
+pub(crate) struct Dotted<'a>(pub &'a dyn fmt::Display, pub &'a str);
+
+impl fmt::Display for Dotted<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}.{}", self.0, self.1)
+    }
+}
+
 /// Parses one element entry.
-pub(crate) fn plan(
+pub(crate) fn plan<'s>(
     rep: Reporter<'_>,
-    item: &str,
-    spec: &Spanned<Box<ElementSpec>>,
+    item: &dyn fmt::Display,
+    spec: &'s Spanned<Box<ElementSpec>>,
     env: &Env,
-) -> Result<Plan, FormatError> {
+) -> Result<Plan<'s>, FormatError> {
     let e = spec.get_ref();
     let kind = Kind::parse(e.kind.get_ref()).ok_or_else(|| {
         rep.at(
@@ -169,7 +180,7 @@ pub(crate) fn plan(
                 },
             )
         })?;
-        let key_item = format!("{item}.{key}");
+        let key_item = Dotted(item, key);
         let x = env.eval(rep, &key_item, v)?;
         if !rule.ok(x) {
             return Err(rep.at(
@@ -196,11 +207,7 @@ pub(crate) fn plan(
             )
         })
     };
-    let unit = e
-        .unit
-        .as_ref()
-        .map(|u| u.get_ref().clone())
-        .unwrap_or_default();
+    let unit = e.unit.as_ref().map_or("", |u| u.get_ref().as_str());
     let placeholder = Modulus::Const(1.0);
     let (engine, pending) = match kind {
         Kind::Se => (
@@ -391,7 +398,7 @@ pub(crate) fn plan(
 
 fn law_result<T>(
     rep: Reporter<'_>,
-    item: &str,
+    item: &dyn fmt::Display,
     e: &ElementSpec,
     r: Result<T, BuildError>,
 ) -> Result<T, FormatError> {
@@ -430,7 +437,7 @@ fn quoted(v: &[&str]) -> String {
 
 fn not_allowed(
     rep: Reporter<'_>,
-    item: &str,
+    item: &dyn fmt::Display,
     key: &str,
     span: Range<usize>,
     kind: Kind,

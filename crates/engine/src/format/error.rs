@@ -4,6 +4,7 @@
 
 use std::fmt;
 use std::ops::Range;
+use std::sync::OnceLock;
 
 use thiserror::Error;
 
@@ -549,8 +550,9 @@ fn floor_char_boundary(s: &str, mut i: usize) -> usize {
 pub(crate) struct Reporter<'a> {
     pub file: &'a str,
     pub text: &'a str,
-    /// Built once per file: locating an item is O(log n), not a rescan.
-    pub lines: &'a LineIndex,
+    /// Built once per file, on the first error (a file that loads never
+    /// needs it): locating an item is then O(log n), not a rescan.
+    pub lines: &'a OnceLock<LineIndex>,
 }
 
 impl<'a> Reporter<'a> {
@@ -562,7 +564,7 @@ impl<'a> Reporter<'a> {
     ) -> FormatError {
         let (line, column) = match span {
             Some(s) => {
-                let (l, c) = self.lines.line_col(self.text, s.start);
+                let (l, c) = self.line_col(s.start);
                 (Some(l), Some(c))
             }
             None => (None, None),
@@ -572,11 +574,16 @@ impl<'a> Reporter<'a> {
 
     /// 1-based (line, column) of a byte offset.
     pub(crate) fn line_col(&self, offset: usize) -> (usize, usize) {
-        self.lines.line_col(self.text, offset)
+        self.lines
+            .get_or_init(|| LineIndex::new(self.text))
+            .line_col(self.text, offset)
     }
 
-    pub(crate) fn line(&self, span: &Range<usize>) -> usize {
-        self.lines.line(span.start)
+    /// 1-based line of a byte offset.
+    pub(crate) fn line(&self, offset: usize) -> usize {
+        self.lines
+            .get_or_init(|| LineIndex::new(self.text))
+            .line(offset)
     }
 
     /// Converts a TOML parse or type error.

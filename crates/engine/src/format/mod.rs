@@ -45,9 +45,10 @@ mod error;
 mod params;
 mod spec;
 
-use std::collections::HashMap;
+use rustc_hash::FxHashMap as HashMap;
 use std::path::Path;
 use std::rc::Rc;
+use std::sync::{Arc, OnceLock};
 
 pub use error::{FormatError, FormatErrorKind};
 pub use params::MAX_EXPRESSION_DEPTH;
@@ -86,6 +87,10 @@ pub struct ModelFile {
     pub graph: BondGraph,
     /// The origin (file path or label) used in error messages.
     pub origin: String,
+    /// The text, for locating errors found later (by `compile`).
+    text: Arc<str>,
+    /// Its line index, built on the first lookup.
+    lines: OnceLock<LineIndex>,
     locs: Locations,
 }
 
@@ -93,7 +98,7 @@ impl ModelFile {
     /// Parses and checks a model from TOML text; `origin` names it in
     /// errors (a path, or a label such as `<stdin>`).
     pub fn parse(text: &str, origin: &str) -> Result<ModelFile, FormatError> {
-        let lines = LineIndex::new(text);
+        let lines = OnceLock::new();
         let rep = Reporter {
             file: origin,
             text,
@@ -120,12 +125,19 @@ impl ModelFile {
         }
         let build = || -> Result<(BondGraph, Locations), FormatError> {
             let top = spec.top();
-            let global = Rc::new(Env::scope(rep, "", top.parameters, &HashMap::new(), None)?);
+            let global = Rc::new(Env::scope(
+                rep,
+                "",
+                top.parameters,
+                &HashMap::default(),
+                None,
+            )?);
             let mut b = Builder {
                 rep,
                 file: &spec,
                 global: global.clone(),
                 stack: Vec::new(),
+                scope_ids: HashMap::default(),
             };
             let mut graph = BondGraph::new();
             let mut locs = Locations::default();
@@ -175,6 +187,8 @@ impl ModelFile {
             description: spec.description.clone(),
             graph,
             origin: origin.to_string(),
+            text: Arc::from(text),
+            lines,
             locs,
         };
         file.check_ports()?;
@@ -207,69 +221,55 @@ impl ModelFile {
         self.graph.compile().map_err(|e| self.locate(e))
     }
 
+    /// [`compile`](Self::compile) without copying the graph: the model
+    /// takes it over (for a 10 000-element file the copy costs as much as
+    /// a tenth of the whole load). Errors are located as by `compile`.
+    ///
+    /// ```
+    /// use bondsim_engine::format::ModelFile;
+    /// let file = ModelFile::parse(
+    ///     "bonds = [[\"v\", \"m\"]]\n[elements]\nv = { kind = \"Sf\", value = 1 }\nm = { kind = \"I\", m = 2 }\n",
+    ///     "bad.toml",
+    /// ).unwrap();
+    /// let err = file.into_model().unwrap_err();
+    /// assert!(err.to_string().starts_with("bad.toml:4:"), "{err}");
+    /// ```
+    pub fn into_model(self) -> Result<Model, FormatError> {
+        let ModelFile {
+            graph,
+            origin,
+            text,
+            lines,
+            locs,
+            ..
+        } = self;
+        match Model::new_or_return(graph) {
+            Ok(model) => Ok(model),
+            Err((e, graph)) => Err(locate(
+                &Where::new(&graph, &locs, &origin, &text, &lines),
+                e,
+            )),
+        }
+    }
+
+    /// What locating an item needs.
+    pub(crate) fn at<'a>(&'a self, graph: &'a BondGraph) -> Where<'a> {
+        Where::new(graph, &self.locs, &self.origin, &self.text, &self.lines)
+    }
+
     /// The line on which element `name` (a path name, such as
     /// `corner_fl.spring`) is defined.
     pub fn element_line(&self, name: &str) -> Option<usize> {
-        self.locs.elements.get(name).map(|l| l.line)
+        let w = self.at(&self.graph);
+        w.locs
+            .element_loc(w.graph, w.text, w.lines, name)
+            .map(|l| l.line)
     }
 
     /// Wraps a [`ModelError`] of this file's graph in a [`FormatError`]
     /// that names the file and the line of the first culprit it names.
     pub fn locate(&self, e: ModelError) -> FormatError {
-        let loc = self.culprit(&e);
-        FormatError::new(
-            self.origin.clone(),
-            loc.map(|l| l.line),
-            loc.map(|l| l.column),
-            loc.map(|l| l.item.clone()).unwrap_or_default(),
-            FormatErrorKind::Model(e),
-        )
-    }
-
-    fn culprit(&self, e: &ModelError) -> Option<&Loc> {
-        let el = |n: &str| self.locs.elements.get(n);
-        let bond = |n: &str| {
-            let n = n
-                .strip_prefix("e[")
-                .or_else(|| n.strip_prefix("f["))
-                .and_then(|r| r.strip_suffix(']'))
-                .unwrap_or(n);
-            self.locs.bonds.get(n)
-        };
-        let sig = |n: &str| {
-            self.locs.signals.get(n).or_else(|| {
-                // A signal port `inst.port` belongs to instance `inst`.
-                n.rsplit_once('.')
-                    .and_then(|(inst, _)| self.locs.instances.get(inst))
-            })
-        };
-        match e {
-            ModelError::WrongPortCount { element, .. }
-            | ModelError::MissingPort { element, .. }
-            | ModelError::EmptyJunction { element }
-            | ModelError::UnsupportedResistorForm { element, .. } => el(element),
-            ModelError::UnboundSignalPort { name } | ModelError::UnboundAux { name } => sig(name),
-            ModelError::CausalConflict { at, elements, .. } => {
-                el(at).or_else(|| elements.iter().find_map(|n| el(n)))
-            }
-            ModelError::DerivativeCausality { elements, .. }
-            | ModelError::SingularLoop { elements, .. }
-            | ModelError::LoopTooLarge { elements, .. } => elements.iter().find_map(|n| el(n)),
-            // At the law that makes the loop nonlinear, if any.
-            ModelError::AlgebraicLoop {
-                resistors,
-                bonds,
-                nonlinear,
-            } => nonlinear
-                .iter()
-                .chain(resistors)
-                .find_map(|n| el(n))
-                .or_else(|| bonds.iter().find_map(|n| bond(n))),
-            ModelError::SignalLoop { names } => names
-                .iter()
-                .find_map(|n| sig(n).or_else(|| bond(n)).or_else(|| el(n))),
-            _ => None,
-        }
+        locate(&self.at(&self.graph), e)
     }
 
     /// Every element has its bonds: one for a one-port, both ports of a
@@ -316,18 +316,105 @@ impl ModelFile {
                 _ => None,
             };
             if let Some(kind) = kind {
-                let loc = self.locs.elements.get(&el.name);
+                let w = self.at(g);
+                let loc = w.locs.element_loc(g, w.text, w.lines, &el.name);
                 return Err(FormatError::new(
                     self.origin.clone(),
-                    loc.map(|l| l.line),
-                    loc.map(|l| l.column),
-                    loc.map(|l| l.item.clone())
-                        .unwrap_or_else(|| el.name.clone()),
+                    loc.as_ref().map(|l| l.line),
+                    loc.as_ref().map(|l| l.column),
+                    loc.map(|l| l.item).unwrap_or_else(|| el.name.clone()),
                     kind,
                 ));
             }
         }
         Ok(())
+    }
+}
+
+/// What locating a culprit needs: the graph (names to handles), the
+/// definitions, and the text.
+pub(crate) struct Where<'a> {
+    graph: &'a BondGraph,
+    locs: &'a Locations,
+    origin: &'a str,
+    text: &'a str,
+    lines: &'a LineIndex,
+}
+
+impl<'a> Where<'a> {
+    fn new(
+        graph: &'a BondGraph,
+        locs: &'a Locations,
+        origin: &'a str,
+        text: &'a str,
+        lines: &'a OnceLock<LineIndex>,
+    ) -> Self {
+        Where {
+            graph,
+            locs,
+            origin,
+            text,
+            lines: lines.get_or_init(|| LineIndex::new(text)),
+        }
+    }
+}
+
+/// A [`ModelError`] as a [`FormatError`] at the line of its first culprit.
+fn locate(w: &Where<'_>, e: ModelError) -> FormatError {
+    let loc = culprit(w, &e);
+    FormatError::new(
+        w.origin,
+        loc.as_ref().map(|l| l.line),
+        loc.as_ref().map(|l| l.column),
+        loc.map(|l| l.item).unwrap_or_default(),
+        FormatErrorKind::Model(e),
+    )
+}
+
+fn culprit(w: &Where<'_>, e: &ModelError) -> Option<Loc> {
+    let (g, locs, text, lines) = (w.graph, w.locs, w.text, w.lines);
+    let el = |n: &str| locs.element_loc(g, text, lines, n);
+    let bond = |n: &str| {
+        let n = n
+            .strip_prefix("e[")
+            .or_else(|| n.strip_prefix("f["))
+            .and_then(|r| r.strip_suffix(']'))
+            .unwrap_or(n);
+        locs.bond_loc(g, text, lines, n)
+    };
+    let sig = |n: &str| {
+        locs.signal_loc(g, text, lines, n).or_else(|| {
+            // A signal port `inst.port` belongs to instance `inst`.
+            n.rsplit_once('.')
+                .and_then(|(inst, _)| locs.instance_loc(text, lines, inst))
+        })
+    };
+    match e {
+        ModelError::WrongPortCount { element, .. }
+        | ModelError::MissingPort { element, .. }
+        | ModelError::EmptyJunction { element }
+        | ModelError::UnsupportedResistorForm { element, .. } => el(element),
+        ModelError::UnboundSignalPort { name } | ModelError::UnboundAux { name } => sig(name),
+        ModelError::CausalConflict { at, elements, .. } => {
+            el(at).or_else(|| elements.iter().find_map(|n| el(n)))
+        }
+        ModelError::DerivativeCausality { elements, .. }
+        | ModelError::SingularLoop { elements, .. }
+        | ModelError::LoopTooLarge { elements, .. } => elements.iter().find_map(|n| el(n)),
+        // At the law that makes the loop nonlinear, if any.
+        ModelError::AlgebraicLoop {
+            resistors,
+            bonds,
+            nonlinear,
+        } => nonlinear
+            .iter()
+            .chain(resistors)
+            .find_map(|n| el(n))
+            .or_else(|| bonds.iter().find_map(|n| bond(n))),
+        ModelError::SignalLoop { names } => names
+            .iter()
+            .find_map(|n| sig(n).or_else(|| bond(n)).or_else(|| el(n))),
+        _ => None,
     }
 }
 
@@ -386,8 +473,8 @@ const STACK_PER_LEVEL: usize = 64 * 1024;
 /// instances), by an iterative walk; cycles are left to the builder, which
 /// reports them with their chain.
 fn nesting_depth(spec: &FileSpec) -> usize {
-    let mut depth: HashMap<&str, usize> = HashMap::new();
-    let mut open: std::collections::HashSet<&str> = std::collections::HashSet::new();
+    let mut depth: HashMap<&str, usize> = HashMap::default();
+    let mut open: rustc_hash::FxHashSet<&str> = rustc_hash::FxHashSet::default();
     let children = |name: &str| -> Vec<&str> {
         spec.fragment
             .get(name)

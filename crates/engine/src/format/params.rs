@@ -3,7 +3,9 @@
 //! fragment sees its own parameters (as overridden by the instance), then
 //! the file's top-level ones.
 
-use std::collections::{BTreeMap, HashMap};
+use std::collections::BTreeMap;
+
+use rustc_hash::FxHashMap as HashMap;
 use std::ops::Range;
 use std::rc::Rc;
 
@@ -55,7 +57,10 @@ impl Env {
         outer: Option<Rc<Env>>,
     ) -> Result<Env, FormatError> {
         let mut out = Env {
-            values: HashMap::with_capacity(table.len() + overrides.len()),
+            values: HashMap::with_capacity_and_hasher(
+                table.len() + overrides.len(),
+                Default::default(),
+            ),
             outer,
         };
         for (k, v) in overrides {
@@ -70,7 +75,7 @@ impl Env {
     pub(crate) fn eval(
         &self,
         rep: Reporter<'_>,
-        item: &str,
+        item: &dyn std::fmt::Display,
         v: &Spanned<Num>,
     ) -> Result<f64, FormatError> {
         match v.get_ref() {
@@ -86,7 +91,7 @@ impl Env {
     fn expr_error(
         &self,
         rep: Reporter<'_>,
-        item: &str,
+        item: &dyn std::fmt::Display,
         span: Range<usize>,
         expr: &str,
         err: ExprError,
@@ -117,7 +122,8 @@ fn resolve_all(
 ) -> Result<(), FormatError> {
     const OPEN: u8 = 1;
     const DONE: u8 = 2;
-    let mut state: HashMap<&str, u8> = HashMap::with_capacity(table.len());
+    let mut state: HashMap<&str, u8> =
+        HashMap::with_capacity_and_hasher(table.len(), Default::default());
     // (parameter, the local parameters its expression names, next to visit)
     let mut stack: Vec<(&str, Vec<&str>, usize)> = Vec::new();
     let deps = |name: &str| -> Vec<&str> {
