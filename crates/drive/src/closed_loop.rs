@@ -18,6 +18,8 @@
 //! The vehicle's dimensions come from its own parameters
 //! ([`crate::vehicle_plant::VehiclePlant::geometry`]); nothing keeps a copy.
 
+use std::cell::Cell;
+
 use bondsim_sim::controller::Controller;
 use bondsim_sim::error::{ParamError, SetupError};
 use bondsim_sim::feed::{Feed, PlantSignals};
@@ -292,7 +294,15 @@ pub struct RoadFeed {
     speed: f64,
     /// The last tick \[s\].
     t_tick: f64,
+    /// The cg distance of the last evaluation and the slopes under the
+    /// four wheels there: RK4's two midpoint stages share their time, and
+    /// a tick's outputs are taken where the last stage ended, so about a
+    /// third of the evaluations repeat the one before.
+    last: Cell<(f64, [f64; 4])>,
 }
+
+/// No evaluation yet.
+const NO_SLOPES: (f64, [f64; 4]) = (f64::NAN, [f64::NAN; 4]);
 
 impl RoadFeed {
     /// The road `road` under a vehicle with dimensions `geometry`.
@@ -319,6 +329,7 @@ impl RoadFeed {
             s: 0.0,
             speed: 0.0,
             t_tick: 0.0,
+            last: Cell::new(NO_SLOPES),
         })
     }
 
@@ -347,8 +358,16 @@ impl Feed for RoadFeed {
     #[inline]
     fn write_inputs(&self, t: f64, _piece: f64, u: &mut [f64]) {
         let s = self.s + self.speed * (t - self.t_tick);
-        for &(j, track, offset) in &self.wheels {
-            u[j] = self.road.velocity(track, s + offset, self.speed);
+        let (s_last, mut slopes) = self.last.get();
+        if s.to_bits() != s_last.to_bits() {
+            for (k, &(_, track, offset)) in self.wheels.iter().enumerate() {
+                slopes[k] = self.road.slope(track, s + offset);
+            }
+            self.last.set((s, slopes));
+        }
+        // The same product as `Road::velocity`.
+        for (k, &(j, _, _)) in self.wheels.iter().enumerate() {
+            u[j] = self.speed * slopes[k];
         }
     }
 
@@ -365,6 +384,7 @@ impl Feed for RoadFeed {
         self.s = 0.0;
         self.speed = 0.0;
         self.t_tick = 0.0;
+        self.last.set(NO_SLOPES);
     }
 }
 

@@ -14,8 +14,12 @@
 //! `n_max` (log-spaced components). Its slope is tabulated on a fine
 //! spatial grid and interpolated linearly, so evaluation in the inner loop
 //! costs two table reads; outside the grid the exact sum is evaluated. The
-//! table is filled in blocks of 512 points when the car first reaches
-//! them, eight waves rotated at a time (bit-identical to one at a time).
+//! table is filled in blocks of 1024 points when the car first reaches
+//! them: the short waves are summed on the fine grid, the long ones on
+//! grids 2, 4, ..., 256 times coarser and interpolated onto it (a dyadic
+//! pyramid of four-point interpolations, at 21 or more points a
+//! wavelength: within 2e-4 of each wave's exact slope), which costs under
+//! half of summing every wave at every point.
 
 use std::sync::OnceLock;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -199,6 +203,10 @@ struct RandomRoad {
     right: Vec<Wave>,
     s0: f64,
     ds: f64,
+    /// `1 / ds` \[1/m\].
+    inv_ds: f64,
+    tab_left: Tabulation,
+    tab_right: Tabulation,
     slope_left: SlopeTable,
     slope_right: SlopeTable,
     /// RMS of the slope \[-\].
@@ -219,24 +227,128 @@ fn slope(waves: &[Wave], s: f64) -> f64 {
         .sum()
 }
 
-/// Points per block of the slope table: each wave's phasor is anchored
-/// exactly (one `sin_cos`) at the start of every block and rotated along it.
-const BLOCK: usize = 512;
+/// Fine table points per block. Every level's grid divides it, so each
+/// block starts on a grid point of every level.
+const BLOCK: usize = 1024;
+
+/// The coarsest level: its grid is `2^MAX_LEVEL` = 256 fine points.
+const MAX_LEVEL: u32 = 8;
+
+/// A wave goes to the coarsest level whose grid spacing `h` keeps
+/// `k h <= KAPPA` \[rad\]: at 0.3 rad (21 points a wavelength) the
+/// four-point interpolation onto the next finer grid is off by at most
+/// `(k h)^4 (9/16) / 24 = 1.9e-4` of the wave's slope amplitude (halfway
+/// between grid points, and the finer levels' interpolations add about
+/// 1/16 of that each), some 20 times below the error of the linear
+/// interpolation between fine points that every lookup makes at `n_max`.
+const KAPPA: f64 = 0.3;
 
 /// Waves rotated together: independent recurrences that the CPU overlaps
 /// (one wave alone is a chain of dependent multiply-adds).
 const LANES: usize = 8;
 
-/// The slope of `waves` at `s0 + j ds` for `j` in `j0..j0 + len`, by
-/// rotating each wave's phasor from its exact value at `j0`.
-///
-/// Each point's terms are subtracted in wave order, starting from 0, and
-/// each phasor follows the same recurrence whether the waves are rotated
-/// one at a time or `LANES` together, so the table is the same bit for bit
-/// as a wave-by-wave tabulation (a test keeps that one to compare).
-fn tabulate_block(waves: &[Wave], s0: f64, ds: f64, j0: usize, out: &mut [f64]) {
+/// A wave as one level tabulates it: slope amplitude, phase, and the
+/// phasor of one step of the level's grid.
+#[derive(Debug, Clone, Copy)]
+struct LevelWave {
+    /// `amp k` \[-\].
+    ak: f64,
+    k: f64,
+    phase: f64,
+    /// `sin(k h)`, `cos(k h)` for the level's spacing `h`.
+    sd: f64,
+    cd: f64,
+}
+
+/// How one track's slope table is computed: a dyadic pyramid. Level `l`
+/// is a grid `2^l` fine points apart holding the waves it resolves
+/// (`k h <= KAPPA`) that no coarser level does; each level is the sum of
+/// its own waves and the next coarser level interpolated onto it at the
+/// midpoints (four-point, `(-1, 9, 9, -1) / 16`; its own points are
+/// copied), down to the fine grid. ISO 8608 spans 8 octaves with as many
+/// waves in each, so most waves are long and are summed at a fraction of
+/// the fine points: the table costs about 45 % of summing every wave at
+/// every point.
+#[derive(Debug, Clone)]
+struct Tabulation {
+    /// `levels[l]`: the waves of level `l`, `0..=MAX_LEVEL`.
+    levels: Vec<Vec<LevelWave>>,
+    /// The coarsest level that holds a wave.
+    top: usize,
+}
+
+impl Tabulation {
+    fn new(waves: &[Wave], ds: f64) -> Self {
+        let mut levels: Vec<Vec<LevelWave>> = vec![Vec::new(); MAX_LEVEL as usize + 1];
+        for w in waves {
+            let level = (1..=MAX_LEVEL)
+                .rev()
+                .find(|&l| w.k * ds * f64::from(1u32 << l) <= KAPPA)
+                .unwrap_or(0) as usize;
+            let h = ds * f64::from(1u32 << level);
+            let (sd, cd) = (w.k * h).sin_cos();
+            levels[level].push(LevelWave {
+                ak: w.amp * w.k,
+                k: w.k,
+                phase: w.phase,
+                sd,
+                cd,
+            });
+        }
+        let top = levels.iter().rposition(|l| !l.is_empty()).unwrap_or(0);
+        Self { levels, top }
+    }
+
+    /// The slope at fine points `j0 ..= j0 + BLOCK` (`s = s0 + j ds`) into
+    /// `out`, `j0` a multiple of `BLOCK`. Depends on nothing but `j0`, so
+    /// a table filled in any order is the same bit for bit.
+    fn block(&self, s0: f64, ds: f64, j0: usize, out: &mut [f64; BLOCK + 1]) {
+        // The index range [lo, hi] each level needs, from the fine grid up:
+        // a point of level l is interpolated from level l + 1's points
+        // floor(i/2) - 1 ..= floor(i/2) + 2.
+        let mut range = [(0i64, 0i64); MAX_LEVEL as usize + 1];
+        range[0] = (j0 as i64, (j0 + BLOCK) as i64);
+        for l in 1..=self.top {
+            let (lo, hi) = range[l - 1];
+            range[l] = (lo.div_euclid(2) - 1, hi.div_euclid(2) + 2);
+        }
+        // Two scratch grids, used in turn from the coarsest level down;
+        // the fine level goes straight into `out`.
+        let mut a = [0.0; BLOCK / 2 + 8];
+        let mut b = [0.0; BLOCK / 2 + 8];
+        for l in (0..=self.top).rev() {
+            let (lo, hi) = range[l];
+            let n = (hi - lo + 1) as usize;
+            let in_a = (self.top - l).is_multiple_of(2);
+            let (cur, prev): (&mut [f64], &[f64]) = match (l, in_a) {
+                (0, true) => (&mut out[..], &b[..]),
+                (0, false) => (&mut out[..], &a[..]),
+                (_, true) => (&mut a[..n], &b[..]),
+                (_, false) => (&mut b[..n], &a[..]),
+            };
+            let h = ds * f64::from(1u32 << l);
+            rotate(&self.levels[l], s0 + lo as f64 * h, cur);
+            if l < self.top {
+                let plo = range[l + 1].0;
+                for (i, v) in cur.iter_mut().enumerate() {
+                    let idx = lo + i as i64;
+                    let q = (idx.div_euclid(2) - plo) as usize;
+                    *v += if idx.rem_euclid(2) == 0 {
+                        prev[q]
+                    } else {
+                        (9.0 * (prev[q] + prev[q + 1]) - (prev[q - 1] + prev[q + 2])) / 16.0
+                    };
+                }
+            }
+        }
+    }
+}
+
+/// `out[i] = sum over waves of -ak sin(k (anchor + i h) + phase)`, `h` the
+/// waves' level spacing, by rotating each wave's phasor from its exact
+/// value at `anchor`; each point's terms are subtracted in wave order.
+fn rotate(waves: &[LevelWave], anchor: f64, out: &mut [f64]) {
     out.fill(0.0);
-    let anchor = s0 + j0 as f64 * ds;
     let mut chunks = waves.chunks_exact(LANES);
     for group in &mut chunks {
         let mut ak = [0.0; LANES];
@@ -245,8 +357,8 @@ fn tabulate_block(waves: &[Wave], s0: f64, ds: f64, j0: usize, out: &mut [f64]) 
         let mut sd = [0.0; LANES];
         let mut cd = [0.0; LANES];
         for (i, w) in group.iter().enumerate() {
-            ak[i] = w.amp * w.k;
-            (sd[i], cd[i]) = (w.k * ds).sin_cos();
+            ak[i] = w.ak;
+            (sd[i], cd[i]) = (w.sd, w.cd);
             (s[i], c[i]) = (w.k * anchor + w.phase).sin_cos();
         }
         for v in out.iter_mut() {
@@ -263,10 +375,10 @@ fn tabulate_block(waves: &[Wave], s0: f64, ds: f64, j0: usize, out: &mut [f64]) 
         }
     }
     for w in chunks.remainder() {
-        let (sd, cd) = (w.k * ds).sin_cos();
+        let (sd, cd) = (w.sd, w.cd);
         let (mut s, mut c) = (w.k * anchor + w.phase).sin_cos();
         for v in out.iter_mut() {
-            *v -= w.amp * w.k * s;
+            *v -= w.ak * s;
             let s_new = s * cd + c * sd;
             c = c * cd - s * sd;
             s = s_new;
@@ -276,10 +388,12 @@ fn tabulate_block(waves: &[Wave], s0: f64, ds: f64, j0: usize, out: &mut [f64]) 
 
 /// The slope table of one track over `n` points from `s0` at spacing `ds`,
 /// filled a block at a time when the car first needs it: a run pays only
-/// for the road it drives over, not for the margin of the table. The
-/// storage is allocated with the road, so filling allocates nothing; the
-/// values are kept as `f64` bits in relaxed atomics (plain loads and
-/// stores on common CPUs), published by the block's `OnceLock`.
+/// for the road it drives over, not for the margin of the table. Each
+/// block also holds the first point of the next, so an interpolation
+/// reads one block. The storage is allocated with the road, so filling
+/// allocates nothing; the values are kept as `f64` bits in relaxed atomics
+/// (plain loads and stores on common CPUs), published by the block's
+/// `OnceLock`.
 #[derive(Debug)]
 struct SlopeTable {
     n: usize,
@@ -303,27 +417,33 @@ impl Clone for SlopeTable {
 
 impl SlopeTable {
     fn new(n: usize) -> Self {
+        let blocks = (n - 1).div_ceil(BLOCK);
         Self {
             n,
-            values: (0..n).map(|_| AtomicU64::new(0)).collect(),
-            filled: (0..n.div_ceil(BLOCK)).map(|_| OnceLock::new()).collect(),
+            values: (0..blocks * (BLOCK + 1))
+                .map(|_| AtomicU64::new(0))
+                .collect(),
+            filled: (0..blocks).map(|_| OnceLock::new()).collect(),
         }
     }
 
-    /// Table value `j < n`.
+    /// Table values `j` and `j + 1`, `j + 1 < n`.
     #[inline]
-    fn get(&self, waves: &[Wave], s0: f64, ds: f64, j: usize) -> f64 {
+    fn pair(&self, tab: &Tabulation, s0: f64, ds: f64, j: usize) -> (f64, f64) {
         let b = j / BLOCK;
+        let base = b * (BLOCK + 1);
         self.filled[b].get_or_init(|| {
-            let j0 = b * BLOCK;
-            let len = BLOCK.min(self.n - j0);
-            let mut buf = [0.0; BLOCK];
-            tabulate_block(waves, s0, ds, j0, &mut buf[..len]);
-            for (slot, v) in self.values[j0..j0 + len].iter().zip(&buf[..len]) {
+            let mut buf = [0.0; BLOCK + 1];
+            tab.block(s0, ds, b * BLOCK, &mut buf);
+            for (slot, v) in self.values[base..base + BLOCK + 1].iter().zip(&buf) {
                 slot.store(v.to_bits(), Ordering::Relaxed);
             }
         });
-        f64::from_bits(self.values[j].load(Ordering::Relaxed))
+        let i = base + (j - b * BLOCK);
+        (
+            f64::from_bits(self.values[i].load(Ordering::Relaxed)),
+            f64::from_bits(self.values[i + 1].load(Ordering::Relaxed)),
+        )
     }
 }
 
@@ -432,10 +552,13 @@ impl Road {
         Ok(Self {
             random: Some(RandomRoad {
                 params: *params,
+                tab_left: Tabulation::new(&left, ds),
+                tab_right: Tabulation::new(&right, ds),
                 left,
                 right,
                 s0: start,
                 ds,
+                inv_ds: 1.0 / ds,
                 slope_left,
                 slope_right,
                 rms_slope: (gd0 * unit_slope_var).sqrt(),
@@ -470,18 +593,17 @@ impl Road {
         let Some(r) = &self.random else {
             return 0.0;
         };
-        let (table, waves) = match track {
-            Track::Left => (&r.slope_left, &r.left),
-            Track::Right => (&r.slope_right, &r.right),
+        let (table, tab, waves) = match track {
+            Track::Left => (&r.slope_left, &r.tab_left, &r.left),
+            Track::Right => (&r.slope_right, &r.tab_right, &r.right),
         };
-        let u = (s - r.s0) / r.ds;
+        let u = (s - r.s0) * r.inv_ds;
         if u >= 0.0 && u < (table.n - 1) as f64 {
-            let j = u as usize;
+            // In range, so the plain (non-saturating) i64 conversion is
+            // exact: one instruction instead of the checks of `as usize`.
+            let j = u as i64 as usize;
             let f = u - j as f64;
-            let (a, b) = (
-                table.get(waves, r.s0, r.ds, j),
-                table.get(waves, r.s0, r.ds, j + 1),
-            );
+            let (a, b) = table.pair(tab, r.s0, r.ds, j);
             a + f * (b - a)
         } else {
             slope(waves, s)
@@ -507,30 +629,13 @@ impl Road {
 mod tests {
     use super::*;
 
-    /// The wave-by-wave tabulation the road used before blocks were filled
-    /// lazily and eight waves at a time (kept verbatim as the reference).
-    fn tabulate_reference(waves: &[Wave], s0: f64, ds: f64, n: usize) -> Vec<f64> {
-        let mut out = vec![0.0; n];
-        for w in waves {
-            let (sd, cd) = (w.k * ds).sin_cos();
-            let mut j = 0;
-            while j < n {
-                let (mut s, mut c) = (w.k * (s0 + j as f64 * ds) + w.phase).sin_cos();
-                let end = (j + 512).min(n);
-                for v in &mut out[j..end] {
-                    *v -= w.amp * w.k * s;
-                    let s_new = s * cd + c * sd;
-                    c = c * cd - s * sd;
-                    s = s_new;
-                }
-                j = end;
-            }
-        }
-        out
+    /// The exact slope at every point of the table, wave by wave.
+    fn tabulate_exact(waves: &[Wave], s0: f64, ds: f64, n: usize) -> Vec<f64> {
+        (0..n).map(|j| slope(waves, s0 + j as f64 * ds)).collect()
     }
 
     #[test]
-    fn lazy_blocks_are_bit_identical_to_the_wave_by_wave_table() {
+    fn table_is_the_exact_slope_at_its_points_and_independent_of_order() {
         // Correlation 0.3 gives the right track 512 waves; 7 components
         // leave a remainder after the groups of eight.
         for (seed, rho, components) in [(1, 0.0, 256), (2, 0.3, 256), (3, -0.5, 7)] {
@@ -542,25 +647,85 @@ mod tests {
             };
             let (start, end) = (-3.7, 61.3);
             let road = Road::random(&p, start, end).unwrap();
+            let again = Road::random(&p, start, end).unwrap();
             let r = road.random.as_ref().unwrap();
-            for (track, waves, table) in [
-                (Track::Left, &r.left, &r.slope_left),
-                (Track::Right, &r.right, &r.slope_right),
+            let ra = again.random.as_ref().unwrap();
+            for (track, waves, table, tab, table_a) in [
+                (
+                    Track::Left,
+                    &r.left,
+                    &r.slope_left,
+                    &r.tab_left,
+                    &ra.slope_left,
+                ),
+                (
+                    Track::Right,
+                    &r.right,
+                    &r.slope_right,
+                    &r.tab_right,
+                    &ra.slope_right,
+                ),
             ] {
-                let reference = tabulate_reference(waves, r.s0, r.ds, table.n);
-                // Visit the table out of order, as a car reversing would.
-                for j in (0..table.n).rev() {
-                    let got = table.get(waves, r.s0, r.ds, j);
-                    assert_eq!(got.to_bits(), reference[j].to_bits(), "{track:?} {j}");
+                let exact = tabulate_exact(waves, r.s0, r.ds, table.n);
+                let mut worst: f64 = 0.0;
+                // One road visited backwards, as a car reversing would,
+                // the other forwards: the same bits.
+                for j in (0..table.n - 1).rev() {
+                    let (a, b) = table.pair(tab, r.s0, r.ds, j);
+                    worst = worst
+                        .max((a - exact[j]).abs())
+                        .max((b - exact[j + 1]).abs());
                 }
+                for j in 0..table.n - 1 {
+                    let x = table.pair(tab, r.s0, r.ds, j);
+                    let y = table_a.pair(tab, r.s0, r.ds, j);
+                    assert_eq!(
+                        (x.0.to_bits(), x.1.to_bits()),
+                        (y.0.to_bits(), y.1.to_bits())
+                    );
+                }
+                // The linear interpolation between the points errs by up
+                // to (2 pi n_max ds)^2 / 8 = 0.4 % of the shortest waves'
+                // slope: ten times more than this.
+                assert!(
+                    worst < 4e-4 * r.rms_slope,
+                    "{track:?}: {worst} against an RMS slope of {}",
+                    r.rms_slope
+                );
                 // The interpolated slope uses the same table.
                 let sq = start + 1234.5 * r.ds;
-                let u = (sq - r.s0) / r.ds;
-                let (jq, f) = (u as usize, u - (u as usize) as f64);
-                let want = reference[jq] + f * (reference[jq + 1] - reference[jq]);
-                assert_eq!(road.slope(track, sq), want);
+                let u = (sq - r.s0) * r.inv_ds;
+                let jq = u as usize;
+                let f = u - jq as f64;
+                let (a, b) = table.pair(tab, r.s0, r.ds, jq);
+                assert_eq!(road.slope(track, sq), a + f * (b - a));
             }
         }
+    }
+
+    #[test]
+    fn waves_go_to_the_coarsest_grid_that_resolves_them() {
+        let p = RandomRoadParams::default();
+        let road = Road::random(&p, 0.0, 10.0).unwrap();
+        let r = road.random.as_ref().unwrap();
+        let levels = &r.tab_left.levels;
+        let total: usize = levels.iter().map(Vec::len).sum();
+        assert_eq!(total, 256);
+        assert_eq!(r.tab_left.top, MAX_LEVEL as usize);
+        for (l, waves) in levels.iter().enumerate() {
+            let h = r.ds * f64::from(1u32 << l);
+            for w in waves {
+                if l > 0 {
+                    assert!(w.k * h <= KAPPA, "level {l}");
+                }
+                // ... and not to a finer one than needed.
+                if l < MAX_LEVEL as usize {
+                    assert!(w.k * 2.0 * h > KAPPA, "level {l}");
+                }
+            }
+        }
+        // Most waves are long: the fine grid sums only the top few.
+        assert!(levels[0].len() < 16, "{}", levels[0].len());
     }
 
     fn road(seed: u64, rho: f64) -> Road {
