@@ -461,3 +461,158 @@ fn a_failed_run_is_a_row_not_the_end() {
     assert!(text.contains("1 failed"), "{text}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// A sweep of a test procedure: each run is `bondsim test fmvss126` on the
+/// run's vehicle, and its row holds the report's values, cross-checked here
+/// against the report `bondsim test` writes for the same vehicle.
+#[test]
+fn a_procedure_sweep_records_the_reports_values_and_pass_rates() {
+    let text = r#"
+[sweep]
+procedure = "fmvss126"
+metrics = ["pass", "yaw_ratio_1_00", "lateral_displacement.margin", "lateral_displacement.pass", "A_deg"]
+[[sweep.axis]]
+key = "vehicle.tyre.road_friction"
+values = [0.25, 1.0]
+"#;
+    let dir = setup(0.2, text);
+    let stdout = ok(&sweep(&dir, "out", &["--jobs", "2"]));
+    assert!(stdout.contains("2 runs"), "{stdout}");
+    let csv = results(&dir, "out");
+    let mut lines = csv.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        "run,vehicle.tyre.road_friction,pass,yaw_ratio_1_00,lateral_displacement.margin,lateral_displacement.pass,A_deg,status"
+    );
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 2, "{csv}");
+    assert!(rows.iter().all(|r| r[7] == "ok"), "{csv}");
+
+    // The same vehicle through `bondsim test`.
+    let car = dir.join("car.toml");
+    let table1 = std::fs::read_to_string(repo("vehicle/default.toml")).unwrap();
+    assert!(table1.contains("road_friction = 1.0"), "Table 1 has mu = 1");
+    std::fs::write(&car, &table1).unwrap();
+    let out = bondsim()
+        .args(["test", "fmvss126", "--control", "none", "--vehicle"])
+        .arg(&car)
+        .arg("--out")
+        .arg(dir.join("test"))
+        .output()
+        .unwrap();
+    ok(&out);
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("test/report.json")).unwrap())
+            .unwrap();
+    let row = &rows[1];
+    assert_eq!(row[1], "1.0");
+    let verdict = if report["pass"].as_bool().unwrap() {
+        "pass"
+    } else {
+        "fail"
+    };
+    assert_eq!(row[2], verdict);
+    let criteria = report["criteria"].as_array().unwrap();
+    let family = |f: &str| -> Vec<&serde_json::Value> {
+        criteria
+            .iter()
+            .filter(|c| c["name"].as_str().unwrap().split(' ').next() == Some(f))
+            .collect()
+    };
+    let least = |f: &str| {
+        family(f)
+            .into_iter()
+            .min_by(|a, b| {
+                a["margin"]
+                    .as_f64()
+                    .unwrap()
+                    .total_cmp(&b["margin"].as_f64().unwrap())
+            })
+            .unwrap()
+            .clone()
+    };
+    let num = |s: &str| s.parse::<f64>().unwrap();
+    assert_eq!(
+        num(row[3]),
+        least("yaw_ratio_1_00")["value"].as_f64().unwrap()
+    );
+    assert_eq!(
+        num(row[4]),
+        least("lateral_displacement")["margin"].as_f64().unwrap()
+    );
+    let all_pass = family("lateral_displacement")
+        .iter()
+        .all(|c| c["pass"].as_bool().unwrap());
+    assert_eq!(row[5], if all_pass { "pass" } else { "fail" });
+    assert_eq!(num(row[6]), report["A_deg"].as_f64().unwrap());
+
+    // Summary and figures treat the verdict as a pass/fail metric.
+    let summary = std::fs::read_to_string(dir.join("out/summary.md")).unwrap();
+    assert!(summary.contains("Test procedure: fmvss126"), "{summary}");
+    assert!(summary.contains("pass"), "{summary}");
+    assert!(
+        dir.join("out/figures/pass_rate_pass_vs_vehicle_tyre_road_friction.png")
+            .exists()
+    );
+    let manifest = std::fs::read_to_string(dir.join("out/manifest.json")).unwrap();
+    assert!(manifest.contains("procedure fmvss126"), "{manifest}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn bad_procedure_sweeps_are_named_before_any_run() {
+    let head = "[sweep]\nprocedure = \"fmvss126\"\nmetrics = [\"pass\"]\n";
+    let cases: &[(String, &str)] = &[
+        (
+            "[sweep]\nprocedure = \"fmvss999\"\n".to_string(),
+            "sweep.toml:2: `sweep.procedure`: unknown test procedure `fmvss999`; known procedures: fmvss126",
+        ),
+        (
+            "[sweep]\nprocedure = \"fmvss126\"\ncontrol = \"abs\"\n".to_string(),
+            "sweep.toml:3: `sweep.control`: unknown control `abs`",
+        ),
+        (
+            "[sweep]\nprocedure = \"fmvss126\"\nscenario = \"base.toml\"\n".to_string(),
+            "`sweep.procedure`: either `scenario` or `procedure`, not both",
+        ),
+        (
+            "[sweep]\nscenario = \"base.toml\"\ncontrol = \"none\"\n".to_string(),
+            "sweep.toml:3: `sweep.control`: only with `procedure`",
+        ),
+        (
+            "[sweep]\nprocedure = \"fmvss126\"\nvehicle = \"missing.toml\"\n".to_string(),
+            "missing.toml: cannot read",
+        ),
+        (
+            format!("{head}[[sweep.axis]]\nkey = \"initial.speed\"\nvalues = [1.0]\n"),
+            "sweep.toml:5: `sweep.axis[1].key`: a vehicle key",
+        ),
+        (
+            format!("{head}[[sweep.axis]]\nkey = \"vehicle.body.mass\"\nvalues = [1500.0, -1.0]\n"),
+            "sweep.toml:5: axis `vehicle.body.mass`: value 2 of 2 (-1.0):",
+        ),
+        (
+            format!("{head}[[sweep.axis]]\nkey = \"vehicle.body.masss\"\nvalues = [1500.0]\n"),
+            "sweep.toml:5: axis `vehicle.body.masss`: value 1 of 1",
+        ),
+        (
+            format!("{head}[[sweep.axis]]\nkey = \"control\"\nvalues = [\"none\", \"abs\"]\n"),
+            "sweep.toml:5: axis `control`: value 2 of 2 (abs): `control`: unknown control `abs`",
+        ),
+        (
+            "[sweep]\nprocedure = \"fmvss126\"\nmetrics = [\"yaw_ratio_9\"]\n".to_string(),
+            "sweep.toml:3: `sweep.metrics[1]`: unknown metric `yaw_ratio_9` of procedure fmvss126; it reports: pass, A_deg",
+        ),
+    ];
+    for (text, want) in cases {
+        let dir = setup(0.2, text);
+        let e = fails(&sweep(&dir, "out", &[]));
+        assert!(e.contains(want), "want {want:?}\n got {e}\nfor\n{text}");
+        assert!(!dir.join("out/results.csv").exists(), "{text}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+    let dir = setup(0.2, head);
+    let e = fails(&sweep(&dir, "out", &["--traces"]));
+    assert!(e.contains("--traces"), "{e}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -107,12 +107,16 @@ impl BaseScenario {
 }
 
 /// A parser message on one line.
-fn one_line(s: &str) -> String {
+pub(crate) fn one_line(s: &str) -> String {
     s.split_whitespace().collect::<Vec<_>>().join(" ")
 }
 
 /// Sets the dotted `key` in `tree` to `value`, creating tables on the way.
-fn set_path(tree: &mut toml::Table, key: &str, value: toml::Value) -> Result<(), String> {
+pub(crate) fn set_path(
+    tree: &mut toml::Table,
+    key: &str,
+    value: toml::Value,
+) -> Result<(), String> {
     let mut parts = key.split('.').peekable();
     let mut table = tree;
     let mut walked = String::new();

@@ -1,7 +1,8 @@
 //! Parameter sweeps and Monte Carlo runs over bondsim scenarios.
 //!
 //! A sweep file ([`spec`]) names a base scenario, axes over any of its
-//! keys (vehicle keys through its `[vehicle]` section), a design (full
+//! keys (vehicle keys through its `[vehicle]` section), or a standard test
+//! procedure with axes over vehicle keys ([`procedure`]), a design (full
 //! factorial, random or Latin-hypercube samples) and the metrics to record.
 //! Run `i`'s values depend only on the sweep seed and `i` ([`plan`]), so a
 //! run gives the same row whichever thread, shard ([`shard`]) or machine
@@ -20,6 +21,7 @@
 //! | [`shard`] | `K/N` shards, from flags or Slurm / Kubernetes variables |
 //! | [`apply`] | axis values into the scenario, through its parser |
 //! | [`metrics`] | the by-name metric interface the runner calls |
+//! | [`procedure`] | sweeps of a test procedure: vehicle keys in, report values out |
 //! | [`runner`] | checking and running a shard |
 //! | [`results`] | `results.csv` |
 //! | [`manifest`] | `manifest.json` |
@@ -39,6 +41,7 @@ pub mod manifest;
 pub mod merge;
 pub mod metrics;
 pub mod plan;
+pub mod procedure;
 pub mod results;
 pub mod runner;
 pub mod shard;

@@ -1,6 +1,7 @@
 //! `manifest.json`: what a results folder holds: which sweep (file hashes,
 //! bondsim version, design), which shard, how many runs.
 
+use std::collections::BTreeMap;
 use std::path::Path;
 
 use serde::{Deserialize, Serialize};
@@ -61,6 +62,10 @@ pub struct Manifest {
     /// Folders this one was merged from (empty unless by `sweep merge`).
     #[serde(default)]
     pub merged_from: Vec<String>,
+    /// Unit of each recorded metric, for the figures of `sweep merge`
+    /// (empty in folders written before it was kept).
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub units: BTreeMap<String, String>,
 }
 
 impl Manifest {

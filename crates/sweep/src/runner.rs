@@ -9,7 +9,7 @@
 //! in flight finish, starts no new one, and leaves a valid, sorted
 //! `results.csv` that `--resume` continues.
 
-use std::collections::BTreeSet;
+use std::collections::{BTreeMap, BTreeSet};
 use std::panic::AssertUnwindSafe;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
@@ -23,6 +23,9 @@ use bondsim_sim::trace::Trace;
 use bondsim_vehicle::Vehicle;
 use bondsim_vehicle::params::VehicleParams;
 use rayon::prelude::*;
+use sha2::Digest;
+
+use bondsim_safety::Control;
 
 use crate::apply::BaseScenario;
 use crate::axis::{AxisKind, AxisValue};
@@ -30,20 +33,77 @@ use crate::error::SweepError;
 use crate::manifest::{InputFile, MANIFEST_FILE, Manifest, SweepIdentity};
 use crate::metrics::{MetricSet, MetricValue};
 use crate::plan::{MAX_LHS_SAMPLES, Plan};
+use crate::procedure::{BaseProcedure, metric_of};
 use crate::results::{RESULTS_FILE, ResultsTable, RowAppender, header};
 use crate::shard::Shard;
-use crate::spec::{Design, SweepSpec};
+use crate::spec::{Design, Subject, SweepSpec};
 
 /// The bondsim version written into manifests.
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");
 
-/// A loaded, checked sweep: its file, base scenario and run table.
+/// What every run of a sweep starts from.
+#[derive(Debug)]
+pub enum Base {
+    /// A scenario.
+    Scenario(Box<BaseScenario>),
+    /// A test procedure on a vehicle.
+    Procedure(Box<BaseProcedure>),
+}
+
+impl Base {
+    /// How `summary.md` names it.
+    pub fn describe(&self) -> String {
+        match self {
+            Self::Scenario(b) => format!("Base scenario: `{}`.", b.path.display()),
+            Self::Procedure(b) => format!(
+                "Test procedure: {} on {}, control `{}` unless an axis sets it.",
+                b.procedure.name(),
+                b.vehicle_label,
+                b.control.name()
+            ),
+        }
+    }
+
+    /// The run's input for axis values `values`, checked by the
+    /// scenario's or the vehicle's parser.
+    fn input(&self, axes: &[crate::axis::Axis], values: &[AxisValue]) -> Result<RunInput, String> {
+        match self {
+            Self::Scenario(b) => {
+                let (scenario, params) = b.with_values(axes, values)?;
+                Ok(RunInput::Scenario {
+                    scenario: Box::new(scenario),
+                    params,
+                })
+            }
+            Self::Procedure(b) => {
+                let (params, control) = b.with_values(axes, values)?;
+                Ok(RunInput::Procedure { params, control })
+            }
+        }
+    }
+}
+
+/// What one run runs.
+#[derive(Debug, Clone)]
+enum RunInput {
+    Scenario {
+        scenario: Box<Scenario>,
+        params: Option<VehicleParams>,
+    },
+    Procedure {
+        params: Option<VehicleParams>,
+        control: Control,
+    },
+}
+
+/// A loaded, checked sweep: its file, base scenario or procedure and run
+/// table.
 #[derive(Debug)]
 pub struct Sweep {
     /// The sweep file.
     pub spec: SweepSpec,
-    /// The base scenario.
-    pub base: BaseScenario,
+    /// The base scenario or procedure.
+    pub base: Base,
     /// The run table.
     pub plan: Plan,
     vehicle: OnceLock<Result<Vehicle, String>>,
@@ -56,8 +116,7 @@ pub struct PreparedRun {
     pub run: u64,
     /// Its axis values.
     pub values: Vec<AxisValue>,
-    scenario: Scenario,
-    params: Option<VehicleParams>,
+    input: RunInput,
 }
 
 /// What a finished run gave.
@@ -167,13 +226,18 @@ impl Sweep {
                 ),
             });
         }
-        let base = BaseScenario::load(&spec.scenario).map_err(|e| match e {
-            SweepError::Scenario(m) => SweepError::Scenario(format!(
-                "{}: `sweep.scenario`: the base scenario is invalid: {m}",
-                spec.file
-            )),
-            other => other,
-        })?;
+        let base = match &spec.subject {
+            Subject::Scenario(path) => {
+                Base::Scenario(Box::new(BaseScenario::load(path).map_err(|e| match e {
+                    SweepError::Scenario(m) => SweepError::Scenario(format!(
+                        "{}: `sweep.scenario`: the base scenario is invalid: {m}",
+                        spec.file
+                    )),
+                    other => other,
+                })?))
+            }
+            Subject::Procedure(p) => Base::Procedure(Box::new(BaseProcedure::load(p, &spec.file)?)),
+        };
         for axis in &spec.axes {
             let mut probes: Vec<(String, AxisValue)> = Vec::new();
             match &axis.kind {
@@ -209,7 +273,7 @@ impl Sweep {
                 AxisKind::Seed => probes.push(("a seed (0)".into(), AxisValue::Int(0))),
             }
             for (what, v) in probes {
-                base.with_values(std::slice::from_ref(axis), std::slice::from_ref(&v))
+                base.input(std::slice::from_ref(axis), std::slice::from_ref(&v))
                     .map_err(|message| SweepError::Axis {
                         file: spec.file.clone(),
                         line: axis.line,
@@ -238,19 +302,35 @@ impl Sweep {
         header(&self.axis_keys(), &self.spec.metrics)
     }
 
-    /// What identifies this sweep in manifests.
+    /// What identifies this sweep in manifests. For a procedure sweep the
+    /// `scenario` entry names the procedure and its base control, hashed.
     pub fn identity(&self) -> SweepIdentity {
+        let (scenario, vehicle_file) = match &self.base {
+            Base::Scenario(b) => (
+                InputFile {
+                    path: b.path.display().to_string(),
+                    sha256: b.hash.clone(),
+                },
+                b.vehicle_file.as_ref(),
+            ),
+            Base::Procedure(b) => {
+                let path = format!(
+                    "procedure {} (control {})",
+                    b.procedure.name(),
+                    b.control.name()
+                );
+                let sha256 = crate::spec::hex(&sha2::Sha256::digest(path.as_bytes()));
+                (InputFile { path, sha256 }, b.vehicle_file.as_ref())
+            }
+        };
         SweepIdentity {
             bondsim_version: VERSION.to_string(),
             sweep: InputFile {
                 path: self.spec.file.clone(),
                 sha256: self.spec.hash.clone(),
             },
-            scenario: InputFile {
-                path: self.base.path.display().to_string(),
-                sha256: self.base.hash.clone(),
-            },
-            vehicle: self.base.vehicle_file.as_ref().map(|(p, h)| InputFile {
+            scenario,
+            vehicle: vehicle_file.map(|(p, h)| InputFile {
                 path: p.display().to_string(),
                 sha256: h.clone(),
             }),
@@ -269,7 +349,33 @@ impl Sweep {
         }
     }
 
-    /// Checks that every metric name is known to `metrics`.
+    /// Name, unit and meaning of every metric this sweep can record: those
+    /// of `metrics` for a scenario sweep, the procedure's for a procedure
+    /// sweep (which runs the procedure once on the base vehicle).
+    pub fn metric_list(
+        &self,
+        metrics: &dyn MetricSet,
+    ) -> Result<Vec<(String, String, String)>, SweepError> {
+        match &self.base {
+            Base::Scenario(_) => Ok(metrics.list()),
+            Base::Procedure(b) => b
+                .catalogue()
+                .map(|list| {
+                    list.iter()
+                        .map(|m| (m.name.clone(), m.unit.clone(), m.description.clone()))
+                        .collect()
+                })
+                .map_err(|message| SweepError::Spec {
+                    file: self.spec.file.clone(),
+                    line: 1,
+                    key: "sweep.procedure".into(),
+                    message,
+                }),
+        }
+    }
+
+    /// Checks that every metric name is known: to `metrics` for a scenario
+    /// sweep, to the procedure's report for a procedure sweep.
     pub fn check_metrics(&self, metrics: &dyn MetricSet) -> Result<(), SweepError> {
         for (i, (name, line)) in self
             .spec
@@ -278,7 +384,11 @@ impl Sweep {
             .zip(&self.spec.metric_lines)
             .enumerate()
         {
-            metrics.check(name).map_err(|message| SweepError::Spec {
+            let known = match &self.base {
+                Base::Scenario(_) => metrics.check(name),
+                Base::Procedure(b) => b.check(name),
+            };
+            known.map_err(|message| SweepError::Spec {
                 file: self.spec.file.clone(),
                 line: *line,
                 key: format!("sweep.metrics[{}]", i + 1),
@@ -298,10 +408,12 @@ impl Sweep {
     ) -> Result<Vec<PreparedRun>, SweepError> {
         let keys = self.axis_keys();
         let mut extra: Vec<String> = Vec::new();
-        for m in &self.spec.metrics {
-            for c in metrics.columns(m) {
-                if !extra.contains(&c) {
-                    extra.push(c);
+        if let Base::Scenario(_) = self.base {
+            for m in &self.spec.metrics {
+                for c in metrics.columns(m) {
+                    if !extra.contains(&c) {
+                        extra.push(c);
+                    }
                 }
             }
         }
@@ -309,9 +421,9 @@ impl Sweep {
             .par_iter()
             .map(|&run| {
                 let values = self.plan.values(run);
-                let (mut scenario, params) = self
+                let mut input = self
                     .base
-                    .with_values(&self.spec.axes, &values)
+                    .input(&self.spec.axes, &values)
                     .map_err(|message| {
                         // Blame the axis whose key the message names.
                         let axis = self
@@ -328,36 +440,37 @@ impl Sweep {
                             message,
                         }
                     })?;
-                for c in &extra {
-                    if !scenario.output.columns.contains(c) {
-                        scenario.output.columns.push(c.clone());
+                if let RunInput::Scenario { scenario, .. } = &mut input {
+                    for c in &extra {
+                        if !scenario.output.columns.contains(c) {
+                            scenario.output.columns.push(c.clone());
+                        }
                     }
                 }
-                Ok(PreparedRun {
-                    run,
-                    values,
-                    scenario,
-                    params,
-                })
+                Ok(PreparedRun { run, values, input })
             })
             .collect();
         prepared.into_iter().collect()
     }
 
-    fn base_vehicle(&self) -> Result<Vehicle, String> {
+    fn base_vehicle(&self, base: &BaseScenario) -> Result<Vehicle, String> {
         self.vehicle
-            .get_or_init(|| Vehicle::new(self.base.params.clone()).map_err(|e| e.to_string()))
+            .get_or_init(|| Vehicle::new(base.params.clone()).map_err(|e| e.to_string()))
             .clone()
     }
 
-    fn simulation(&self, p: &PreparedRun) -> Result<Simulation<VehiclePlant>, String> {
-        let sc = &p.scenario;
+    fn simulation(
+        &self,
+        base: &BaseScenario,
+        sc: &Scenario,
+        params: &Option<VehicleParams>,
+    ) -> Result<Simulation<VehiclePlant>, String> {
         if sc.road.rms_cg_acceleration.is_some() {
             // The road level is calibrated against this run's vehicle.
             return simulation_from_scenario(sc).map_err(|e| e.to_string());
         }
-        let vehicle = match &p.params {
-            None => self.base_vehicle()?,
+        let vehicle = match params {
+            None => self.base_vehicle(base)?,
             Some(params) => Vehicle::new(params.clone()).map_err(|e| e.to_string())?,
         };
         let plant = VehiclePlant::new(vehicle);
@@ -369,10 +482,26 @@ impl Sweep {
     /// Runs one prepared run; never panics (a panic becomes the status).
     pub fn run_one(&self, p: &PreparedRun, metrics: &dyn MetricSet, keep_trace: bool) -> RunRecord {
         let outcome = std::panic::catch_unwind(AssertUnwindSafe(|| {
-            let mut sim = self.simulation(p)?;
-            let trace = sim.run(|_| {}).map_err(|e| e.to_string())?;
-            let values: Vec<MetricValue> = metrics
-                .evaluate(&self.spec.metrics, &p.scenario, &trace)
+            let (values, trace) = match (&self.base, &p.input) {
+                (Base::Scenario(base), RunInput::Scenario { scenario, params }) => {
+                    let mut sim = self.simulation(base, scenario, params)?;
+                    let trace = sim.run(|_| {}).map_err(|e| e.to_string())?;
+                    let values = metrics.evaluate(&self.spec.metrics, scenario, &trace);
+                    (values, Some(trace))
+                }
+                (Base::Procedure(base), RunInput::Procedure { params, control }) => {
+                    let outcome = base.run(params.as_ref().unwrap_or(&base.params), *control)?;
+                    let values = self
+                        .spec
+                        .metrics
+                        .iter()
+                        .map(|m| metric_of(&outcome.report, m))
+                        .collect();
+                    (values, None)
+                }
+                _ => unreachable!("a run's input is of its sweep's kind"),
+            };
+            let values: Vec<MetricValue> = values
                 .into_iter()
                 .map(|m| match m {
                     MetricValue::Value(v) if !v.is_finite() => {
@@ -384,7 +513,7 @@ impl Sweep {
             Ok::<_, String>((values, trace))
         }));
         let (metrics, status, trace) = match outcome {
-            Ok(Ok((m, t))) => (m, Ok(()), keep_trace.then_some(t)),
+            Ok(Ok((m, t))) => (m, Ok(()), t.filter(|_| keep_trace)),
             Ok(Err(e)) => (Vec::new(), Err(one_line(&format!("error: {e}"))), None),
             Err(panic) => {
                 let msg = panic
@@ -446,6 +575,14 @@ impl Sweep {
         stop: &AtomicBool,
         progress: &(dyn Fn(u64, u64) + Sync),
     ) -> Result<SweepReport, SweepError> {
+        if options.traces && matches!(self.base, Base::Procedure(_)) {
+            return Err(SweepError::Spec {
+                file: self.spec.file.clone(),
+                line: 1,
+                key: "sweep.procedure".into(),
+                message: "--traces: a procedure run is a whole series of test runs and keeps no trace; run `bondsim test` on a run's vehicle for its traces and figures".into(),
+            });
+        }
         self.check_metrics(metrics)?;
         let shard = options.shard;
         let results = dir.join(RESULTS_FILE);
@@ -519,7 +656,18 @@ impl Sweep {
             std::fs::create_dir_all(&traces_dir)
                 .map_err(|e| SweepError::io(&traces_dir, "cannot create", e))?;
         }
-        self.write_manifest(dir, shard, shard_runs, have.len() as u64, 0, false)?;
+        let units: BTreeMap<String, String> = self
+            .metric_list(metrics)?
+            .into_iter()
+            .filter(|(name, _, _)| self.spec.metrics.contains(name))
+            .map(|(name, unit, _)| (name, unit))
+            .collect();
+        self.write_manifest(
+            dir,
+            shard,
+            (shard_runs, have.len() as u64, 0, false),
+            &units,
+        )?;
         let appender = Mutex::new(RowAppender::open(&results, &header)?);
         let write_error: Mutex<Option<SweepError>> = Mutex::new(None);
         let count = AtomicU64::new(have.len() as u64);
@@ -570,10 +718,8 @@ impl Sweep {
         self.write_manifest(
             dir,
             shard,
-            shard_runs,
-            completed,
-            failed,
-            completed == shard_runs,
+            (shard_runs, completed, failed, completed == shard_runs),
+            &units,
         )?;
         Ok(SweepReport {
             shard,
@@ -586,15 +732,15 @@ impl Sweep {
         })
     }
 
+    /// `counts`: runs of the shard, runs done, runs failed, complete.
     fn write_manifest(
         &self,
         dir: &Path,
         shard: Shard,
-        shard_runs: u64,
-        completed: u64,
-        failed: u64,
-        complete: bool,
+        counts: (u64, u64, u64, bool),
+        units: &BTreeMap<String, String>,
     ) -> Result<(), SweepError> {
+        let (shard_runs, completed, failed, complete) = counts;
         Manifest {
             sweep: self.identity(),
             design: self.design_name(),
@@ -605,6 +751,7 @@ impl Sweep {
             failed,
             complete,
             merged_from: Vec::new(),
+            units: units.clone(),
         }
         .write(dir)
     }

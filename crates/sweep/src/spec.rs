@@ -1,5 +1,5 @@
-//! Sweep files: a base scenario, axes over its keys, a design and the
-//! metrics to record.
+//! Sweep files: a base scenario (or a test procedure), axes over its
+//! keys, a design and the metrics to record.
 //!
 //! ```toml
 //! [sweep]
@@ -21,6 +21,22 @@
 //! [[sweep.axis]]
 //! key = "road.seed"
 //! distribution = { kind = "seed" }               # a fresh road for every run
+//! ```
+//!
+//! A sweep of a test procedure names it instead of a scenario; its axes
+//! are vehicle keys and `control`, its metrics the procedure's report
+//! values and verdicts (see [`crate::procedure`]):
+//!
+//! ```toml
+//! [sweep]
+//! procedure = "fmvss126"          # any procedure of `bondsim test`
+//! vehicle = "../vehicle/default.toml"   # optional; default Table 1
+//! control = "none"                # optional; default "none"
+//! samples = 200
+//! metrics = ["pass", "yaw_ratio_1_00", "lateral_displacement.margin"]
+//! [[sweep.axis]]
+//! key = "vehicle.tyre.road_friction"
+//! distribution = { kind = "uniform", low = 0.3, high = 1.0 }
 //! ```
 //!
 //! Distributions: `uniform` (low, high), `normal` (mean, std), `lognormal`
@@ -63,10 +79,40 @@ pub enum Design {
     },
 }
 
+/// What a sweep runs: a scenario, or a standard test procedure on a
+/// vehicle.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Subject {
+    /// A scenario file, resolved against the sweep file's folder; axes
+    /// name any of its keys.
+    Scenario(PathBuf),
+    /// A test procedure of `bondsim test` (`fmvss126`, `iso4138`, ...);
+    /// axes name vehicle keys (`vehicle.body.mass`) and the procedure's
+    /// options (`control`).
+    Procedure(ProcedureSpec),
+}
+
+/// `[sweep] procedure = "..."`: the procedure, its vehicle and options.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ProcedureSpec {
+    /// The procedure's name as written.
+    pub name: String,
+    /// 1-based line of `procedure`, for messages.
+    pub line: usize,
+    /// The base vehicle file, resolved against the sweep file's folder
+    /// (`None`: Table 1, `vehicle/default.toml`).
+    pub vehicle: Option<PathBuf>,
+    /// The control variant run in every run unless a `control` axis
+    /// varies it (`none`, `steer`, `brake`); default `none`.
+    pub control: String,
+    /// 1-based line of `control` (or of `procedure`).
+    pub control_line: usize,
+}
+
 /// A parsed, validated sweep file.
 ///
 /// ```
-/// use bondsim_sweep::spec::{Design, SweepSpec};
+/// use bondsim_sweep::spec::{Design, Subject, SweepSpec};
 /// let text = r#"
 /// [sweep]
 /// scenario = "base.toml"
@@ -79,7 +125,7 @@ pub enum Design {
 /// "#;
 /// let spec = SweepSpec::parse_str(text, "dir/sweep.toml".as_ref()).unwrap();
 /// assert_eq!(spec.design, Design::Random { samples: 10 });
-/// assert_eq!(spec.scenario, std::path::Path::new("dir/base.toml"));
+/// assert_eq!(spec.subject, Subject::Scenario("dir/base.toml".into()));
 /// assert_eq!(spec.axes[0].line, 8);
 /// let bad = text.replace("count = 4", "count = 0");
 /// let e = SweepSpec::parse_str(&bad, "sweep.toml".as_ref()).unwrap_err().to_string();
@@ -91,8 +137,8 @@ pub struct SweepSpec {
     pub file: String,
     /// SHA-256 of the file's bytes, hex.
     pub hash: String,
-    /// The base scenario, resolved against the sweep file's folder.
-    pub scenario: PathBuf,
+    /// What each run runs.
+    pub subject: Subject,
     /// The sweep seed.
     pub seed: u64,
     /// How runs are chosen.
@@ -116,7 +162,10 @@ struct RawFile {
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawSweep {
-    scenario: Spanned<String>,
+    scenario: Option<Spanned<String>>,
+    procedure: Option<Spanned<String>>,
+    vehicle: Option<Spanned<String>>,
+    control: Option<Spanned<String>>,
     samples: Option<Spanned<i64>>,
     design: Option<Spanned<String>>,
     seed: Option<Spanned<i64>>,
@@ -206,19 +255,80 @@ impl SweepSpec {
         let cx = Cx { file: &file, text };
         let s = raw.sweep;
 
-        let scen = s.scenario.get_ref();
-        if scen.trim().is_empty() {
-            return Err(cx.err(
-                s.scenario.span(),
-                "sweep.scenario",
-                "expected a path to a scenario file, found an empty string",
-            ));
-        }
-        let scen_path = Path::new(scen);
-        let scenario = if scen_path.is_absolute() {
-            scen_path.to_path_buf()
-        } else {
-            path.parent().unwrap_or(Path::new("")).join(scen_path)
+        let resolve = |rel: &str| {
+            let p = Path::new(rel);
+            if p.is_absolute() {
+                p.to_path_buf()
+            } else {
+                path.parent().unwrap_or(Path::new("")).join(p)
+            }
+        };
+        let subject = match (&s.scenario, &s.procedure) {
+            (Some(_), Some(p)) => {
+                return Err(cx.err(
+                    p.span(),
+                    "sweep.procedure",
+                    "either `scenario` or `procedure`, not both",
+                ));
+            }
+            (None, None) => {
+                return Err(SweepError::Spec {
+                    file: file.clone(),
+                    line: 1,
+                    key: "sweep.scenario".into(),
+                    message: "a base scenario file (`scenario = \"...\"`) or a test procedure (`procedure = \"fmvss126\"`)".into(),
+                });
+            }
+            (Some(scen), None) => {
+                for (key, v) in [("sweep.vehicle", &s.vehicle), ("sweep.control", &s.control)] {
+                    if let Some(v) = v {
+                        return Err(cx.err(v.span(), key, "only with `procedure` (a scenario names its vehicle and controllers itself: sweep its `vehicle.` and `control.` keys)"));
+                    }
+                }
+                if scen.get_ref().trim().is_empty() {
+                    return Err(cx.err(
+                        scen.span(),
+                        "sweep.scenario",
+                        "expected a path to a scenario file, found an empty string",
+                    ));
+                }
+                Subject::Scenario(resolve(scen.get_ref()))
+            }
+            (None, Some(p)) => {
+                if p.get_ref().trim().is_empty() {
+                    return Err(cx.err(
+                        p.span(),
+                        "sweep.procedure",
+                        "expected a test procedure's name (fmvss126, r140, iso4138, iso7401, ...), found an empty string",
+                    ));
+                }
+                let vehicle = match &s.vehicle {
+                    Some(v) if v.get_ref().trim().is_empty() => {
+                        return Err(cx.err(
+                            v.span(),
+                            "sweep.vehicle",
+                            "expected a path to a vehicle file, found an empty string",
+                        ));
+                    }
+                    Some(v) => Some(resolve(v.get_ref())),
+                    None => None,
+                };
+                let line = line_of(text, p.span().start);
+                let (control, control_line) = match &s.control {
+                    Some(c) => (
+                        c.get_ref().trim().to_string(),
+                        line_of(text, c.span().start),
+                    ),
+                    None => ("none".to_string(), line),
+                };
+                Subject::Procedure(ProcedureSpec {
+                    name: p.get_ref().trim().to_string(),
+                    line,
+                    vehicle,
+                    control,
+                    control_line,
+                })
+            }
         };
 
         let seed = match &s.seed {
@@ -304,6 +414,11 @@ impl SweepSpec {
                     format!("`{}` is already an axis (line {})", axis.key, prev.line),
                 ));
             }
+            if let Subject::Procedure(p) = &subject
+                && !(axis.key.starts_with("vehicle.") || axis.key == "control")
+            {
+                return Err(cx.err(a.get_ref().key.span(), &format!("sweep.axis[{}].key", i + 1), format!("a vehicle key (`vehicle.body.mass`, `vehicle.tyre.road_friction`, ...) or `control` for a sweep of procedure `{}`, found `{}`", p.name, axis.key)));
+            }
             if axis.key == "vehicle.file" {
                 return Err(cx.err(a.get_ref().key.span(), &format!("sweep.axis[{}].key", i + 1), "a key with a number, string or boolean value; `vehicle.file` cannot vary (sweep the vehicle's keys instead)"));
             }
@@ -338,7 +453,7 @@ impl SweepSpec {
         Ok(Self {
             file,
             hash,
-            scenario,
+            subject,
             seed,
             design,
             metrics,

@@ -9,6 +9,7 @@
 //! exits; `--resume` then does the rest. A second Ctrl-C exits at once
 //! (the rows written so far are kept; `--resume` drops a torn last line).
 
+use std::collections::BTreeMap;
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -18,8 +19,10 @@ use std::time::Instant;
 use bondsim_sweep::manifest::Manifest;
 use bondsim_sweep::merge::merge;
 use bondsim_sweep::metrics::{DriveMetrics, MetricSet};
+use bondsim_sweep::procedure::BaseProcedure;
 use bondsim_sweep::results::ResultsTable;
 use bondsim_sweep::shard::Shard;
+use bondsim_sweep::spec::ProcedureSpec;
 use bondsim_sweep::stats::summarize;
 use bondsim_sweep::{RunOptions, Sweep};
 use clap::{Args, Subcommand};
@@ -76,8 +79,23 @@ pub enum SweepCommand {
     /// checks that every run is there exactly once and that all are of
     /// the same sweep, and writes the results.csv one process would have.
     Merge(MergeArgs),
-    /// List the metrics a sweep can record.
-    Metrics,
+    /// List the metrics a sweep can record: a scenario's, or with
+    /// --procedure a test procedure's (it is run once on the vehicle).
+    Metrics(MetricsArgs),
+}
+
+/// Arguments of `bondsim sweep metrics`.
+#[derive(Debug, Args)]
+pub struct MetricsArgs {
+    /// List the metrics of this test procedure (fmvss126, r140, iso4138, iso7401, ...).
+    #[arg(long, value_name = "NAME")]
+    pub procedure: Option<String>,
+    /// The vehicle to run the procedure on (default Table 1).
+    #[arg(long, value_name = "PARAMS.toml", requires = "procedure")]
+    pub vehicle: Option<PathBuf>,
+    /// The control variant to run the procedure with (default none).
+    #[arg(long, value_name = "NAME", requires = "procedure")]
+    pub control: Option<String>,
 }
 
 /// Arguments of `bondsim sweep merge`.
@@ -101,8 +119,26 @@ pub struct MergeArgs {
 pub fn run(args: SweepArgs, out: &mut dyn Write) -> Result<(), CliError> {
     match args.command {
         Some(SweepCommand::Merge(m)) => return run_merge(m, out),
-        Some(SweepCommand::Metrics) => {
-            for (name, unit, what) in DriveMetrics.list() {
+        Some(SweepCommand::Metrics(m)) => {
+            let list = match &m.procedure {
+                None => DriveMetrics.list(),
+                Some(name) => {
+                    let spec = ProcedureSpec {
+                        name: name.clone(),
+                        line: 1,
+                        vehicle: m.vehicle.clone(),
+                        control: m.control.clone().unwrap_or_else(|| "none".into()),
+                        control_line: 1,
+                    };
+                    let base = BaseProcedure::load(&spec, "--procedure")?;
+                    base.catalogue()
+                        .map_err(|e| CliError::Usage(format!("--procedure {name}: {e}")))?
+                        .iter()
+                        .map(|m| (m.name.clone(), m.unit.clone(), m.description.clone()))
+                        .collect()
+                }
+            };
+            for (name, unit, what) in list {
                 writeln!(out, "{name:<28} [{unit}] {what}")?;
             }
             return Ok(());
@@ -158,6 +194,11 @@ pub fn run(args: SweepArgs, out: &mut dyn Write) -> Result<(), CliError> {
     let wall = started.elapsed().as_secs_f64();
 
     let intro = summary_intro(&sweep, &options);
+    let units = sweep
+        .metric_list(&metrics)?
+        .into_iter()
+        .map(|(name, unit, _)| (name, unit))
+        .collect();
     let figs = if args.no_figures {
         write_summary_only(&dir, &report.table, &sweep.spec.metrics, &intro)?;
         Vec::new()
@@ -168,6 +209,7 @@ pub fn run(args: SweepArgs, out: &mut dyn Write) -> Result<(), CliError> {
             &sweep.axis_keys(),
             &sweep.spec.metrics,
             &intro,
+            &units,
         )?
     };
     finish_folder(&dir, &earlier)?;
@@ -253,7 +295,7 @@ fn summary_intro(sweep: &Sweep, options: &RunOptions) -> Vec<String> {
             sweep.spec.file,
             &sweep.spec.hash[..16]
         ),
-        format!("Base scenario: `{}`.", sweep.base.path.display()),
+        sweep.base.describe(),
         format!(
             "Design: {}, seed {}; {} runs in all; this folder: shard {}.",
             sweep.design_name(),
@@ -288,13 +330,9 @@ fn write_summary(
     axes: &[String],
     metrics: &[String],
     intro: &[String],
+    units: &BTreeMap<String, String>,
 ) -> Result<Vec<PathBuf>, CliError> {
-    let units = DriveMetrics
-        .list()
-        .into_iter()
-        .map(|(name, unit, _)| (name, unit))
-        .collect();
-    let figs = figures::draw_all(&dir.join("figures"), table, axes, metrics, &units)
+    let figs = figures::draw_all(&dir.join("figures"), table, axes, metrics, units)
         .map_err(crate::commands::run::RunError::from)?;
     let mut intro = intro.to_vec();
     if !figs.is_empty() {
@@ -343,7 +381,11 @@ fn run_merge(args: MergeArgs, out: &mut dyn Write) -> Result<(), CliError> {
             m.sweep.sweep.path,
             &m.sweep.sweep.sha256[..16]
         ),
-        format!("Base scenario: `{}`.", m.sweep.scenario.path),
+        if m.sweep.scenario.path.starts_with("procedure ") {
+            format!("Test {}.", m.sweep.scenario.path)
+        } else {
+            format!("Base scenario: `{}`.", m.sweep.scenario.path)
+        },
         format!(
             "Design: {}, seed {}; {} runs, merged from {} folders.",
             m.design,
@@ -362,6 +404,15 @@ fn run_merge(args: MergeArgs, out: &mut dyn Write) -> Result<(), CliError> {
             &m.sweep.axes,
             &m.sweep.metrics,
             &intro,
+            &if m.units.is_empty() {
+                DriveMetrics
+                    .list()
+                    .into_iter()
+                    .map(|(name, unit, _)| (name, unit))
+                    .collect()
+            } else {
+                m.units.clone()
+            },
         )?
     };
     finish_folder(&args.out, &earlier)?;

@@ -85,7 +85,7 @@ fn errors_name_file_line_and_key() {
         ),
         (
             "[sweep]\nsamples = 3\n".to_string(),
-            "missing field `scenario`",
+            "sw.toml:1: `sweep.scenario`: a base scenario file (`scenario = \"...\"`) or a test procedure",
         ),
     ];
     for (text, want) in cases {
@@ -100,7 +100,7 @@ fn factorial_counts_runs_and_hashes_the_file() {
     let s = SweepSpec::parse_str(text, Path::new("d/sw.toml")).unwrap();
     assert_eq!(s.runs, 12);
     assert_eq!(s.design, Design::Factorial);
-    assert_eq!(s.scenario, Path::new("/abs/s.toml"));
+    assert_eq!(s.subject, Subject::Scenario("/abs/s.toml".into()));
     assert_eq!(s.hash.len(), 64);
     let AxisKind::Levels(l) = &s.axes[1].kind else {
         panic!()
@@ -108,4 +108,37 @@ fn factorial_counts_runs_and_hashes_the_file() {
     assert_eq!(l[3], AxisValue::Float(1000.0));
     let other = SweepSpec::parse_str(&text.replace("3]", "4]"), Path::new("d/sw.toml")).unwrap();
     assert_ne!(other.hash, s.hash);
+}
+
+#[test]
+fn a_procedure_takes_vehicle_keys_and_control_only() {
+    let text = "[sweep]\nprocedure = \"iso4138\"\nvehicle = \"car.toml\"\ncontrol = \"steer\"\nmetrics = [\"pass\"]\n[[sweep.axis]]\nkey = \"vehicle.body.mass\"\nvalues = [1400.0, 1600.0]\n[[sweep.axis]]\nkey = \"control\"\nvalues = [\"none\", \"brake\"]\n";
+    let s = SweepSpec::parse_str(text, Path::new("dir/sw.toml")).unwrap();
+    assert_eq!(
+        s.subject,
+        Subject::Procedure(ProcedureSpec {
+            name: "iso4138".into(),
+            line: 2,
+            vehicle: Some("dir/car.toml".into()),
+            control: "steer".into(),
+            control_line: 4,
+        })
+    );
+    assert_eq!(s.runs, 4);
+    let bad = text.replace("key = \"control\"", "key = \"road.seed\"");
+    let e = err(&bad);
+    assert!(
+        e.starts_with("sw.toml:10: `sweep.axis[2].key`: a vehicle key"),
+        "{e}"
+    );
+    let e = err("[sweep]\nprocedure = \"\"\n");
+    assert!(
+        e.contains("`sweep.procedure`: expected a test procedure's name"),
+        "{e}"
+    );
+    let e = err("[sweep]\nscenario = \"s.toml\"\nvehicle = \"car.toml\"\n");
+    assert!(
+        e.starts_with("sw.toml:3: `sweep.vehicle`: only with `procedure`"),
+        "{e}"
+    );
 }
