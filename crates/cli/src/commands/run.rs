@@ -103,15 +103,35 @@ pub fn run(args: RunArgs, out: &mut dyn Write) -> Result<(), CliError> {
     let trace = run_simulation(&mut sim, &label, &bar)?;
     bar.finish_and_clear();
 
-    write_trace(&mut folder, "trace.csv", &trace)?;
-    let units = trace_units(sim.plant(), &trace);
-    write_trace_units(&mut folder, "trace.json", &trace, &units)?;
+    // The figures are drawn on a second thread while this one writes the
+    // trace: drawing and encoding them is about half the command's work.
     let figures = run_figures(&stem, &trace)?;
-    for (stem, charts) in &figures {
-        let name = format!("{stem}.{}", args.figures.extension());
-        plot::draw_stacked(&folder.path(&name), charts).map_err(RunError::from)?;
+    let jobs: Vec<(String, PathBuf, &[Chart])> = figures
+        .iter()
+        .map(|(stem, charts)| {
+            let name = format!("{stem}.{}", args.figures.extension());
+            let path = folder.path(&name);
+            (name, path, charts.as_slice())
+        })
+        .collect();
+    let drawn = std::thread::scope(|scope| -> Result<(), RunError> {
+        let worker = scope.spawn(|| draw_figures(jobs.iter().skip(1).step_by(2)));
+        write_trace(&mut folder, "trace.csv", &trace)?;
+        let units = trace_units(sim.plant(), &trace);
+        write_trace_units(&mut folder, "trace.json", &trace, &units)?;
+        let mine = draw_figures(jobs.iter().step_by(2));
+        let theirs = worker.join().unwrap_or_else(|_| {
+            Err(RunError::Plot(PlotError {
+                path: dir.display().to_string(),
+                message: "the figure thread stopped unexpectedly".into(),
+            }))
+        });
+        mine.and(theirs)
+    });
+    drawn?;
+    for (name, _, charts) in &jobs {
         folder
-            .record(&name, charts[0].title.as_str())
+            .record(name, charts[0].title.as_str())
             .map_err(RunError::from)?;
     }
     let end = trace
@@ -148,6 +168,16 @@ pub fn run(args: RunArgs, out: &mut dyn Write) -> Result<(), CliError> {
     writeln!(out, "wrote {}: {}", dir.display(), written.join(", "))?;
     writeln!(out)?;
     out.write_all(summary::text_table(rows).as_bytes())?;
+    Ok(())
+}
+
+/// Draws each `(name, path, charts)` figure in turn.
+fn draw_figures<'a>(
+    jobs: impl Iterator<Item = &'a (String, PathBuf, &'a [Chart])>,
+) -> Result<(), RunError> {
+    for (_, path, charts) in jobs {
+        plot::draw_stacked(path, charts)?;
+    }
     Ok(())
 }
 
