@@ -237,8 +237,9 @@ fn family(criterion: &str) -> &str {
 
 /// The unit a measured key's suffix names.
 fn unit_of_key(key: &str) -> &'static str {
-    const SUFFIXES: [(&str, &str); 8] = [
+    const SUFFIXES: [(&str, &str); 9] = [
         ("_deg_per_g", "deg/g"),
+        ("_km_h", "km/h"),
         ("_m_s2", "m/s^2"),
         ("_m_s", "m/s"),
         ("_deg", "deg"),
@@ -385,6 +386,7 @@ mod tests {
             ]
         );
         assert_eq!(unit_of_key("A_deg"), "deg");
+        assert_eq!(unit_of_key("reference_speed_km_h"), "km/h");
         assert_eq!(unit_of_key("understeer_gradient_deg_per_g"), "deg/g");
         assert_eq!(unit_of_key("steady_lateral_acceleration_m_s2"), "m/s^2");
     }
