@@ -462,8 +462,21 @@ pub fn from_parts<P: Plant>(
     x0: Vec<f64>,
     parts: ScenarioParts,
 ) -> Result<Simulation<P>, SimError> {
-    let driver = DriverFeed::new(parts.driver, &parts.geometry)?
-        .with_reference_speed(parts.reference_speed)?;
+    let g = parts.geometry;
+    let mut driver =
+        DriverFeed::new(parts.driver, &g)?.with_reference_speed(parts.reference_speed)?;
+    if let Some(sp) = parts.speed {
+        driver = driver.with_speed(Longitudinal::new(sp)?);
+    }
+    if let Some((path, fp)) = parts.path {
+        driver = driver.with_path_follower(PathFollower::new(
+            fp,
+            path,
+            g.front_axle,
+            g.wheelbase(),
+            g.steering_ratio,
+        )?);
+    }
     let feeds: Vec<Box<dyn Feed>> = vec![
         Box::new(driver),
         Box::new(RoadFeed::new(parts.road, &parts.geometry)?),

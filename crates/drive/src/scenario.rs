@@ -66,7 +66,10 @@ use crate::controller::{
 };
 use crate::driver::{DEFAULT_STEP_TRANSITION, SteerProfile};
 use crate::geometry::VehicleGeometry;
+use crate::path::{Path as Course, PathError};
+use crate::path_follower::PathFollowerParams;
 use crate::road::{IsoClass, RandomRoadParams, Road, Roughness};
+use crate::speed::LongitudinalParams;
 
 /// Why a scenario could not be read or used.
 #[derive(Debug, Error)]
@@ -179,7 +182,7 @@ pub struct InitialSection {
 
 /// Kind of hand-wheel profile.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
-#[serde(rename_all = "lowercase")]
+#[serde(rename_all = "snake_case")]
 pub enum SteerKind {
     /// No steering.
     #[default]
@@ -190,6 +193,14 @@ pub enum SteerKind {
     Step,
     /// Sine.
     Sine,
+    /// Sine with dwell (FMVSS 126).
+    SineWithDwell,
+    /// Slowly increasing steer at a constant rate.
+    ConstantRate,
+    /// Linear sine sweep.
+    Chirp,
+    /// A table of (time, angle) rows, inline or from a CSV file.
+    Table,
 }
 
 /// `\[driver.steer\]`.
@@ -207,8 +218,36 @@ pub struct SteerSection {
     pub duration: Option<f64>,
     /// Transition time \[s\] (step). Default 0.05.
     pub transition: Option<f64>,
-    /// Frequency \[Hz\] (sine).
+    /// Frequency \[Hz\] (sine, sine with dwell).
     pub frequency: Option<f64>,
+    /// Dwell \[s\] (sine with dwell).
+    pub dwell: Option<f64>,
+    /// Rate \[deg/s, sign = direction\] (constant rate).
+    pub rate_deg_s: Option<f64>,
+    /// Largest angle \[deg\] (constant rate).
+    pub max_deg: Option<f64>,
+    /// Start frequency \[Hz\] (chirp).
+    pub f0: Option<f64>,
+    /// End frequency \[Hz\] (chirp).
+    pub f1: Option<f64>,
+    /// CSV file `time_s,angle_deg` (table), relative to the scenario.
+    pub file: Option<String>,
+    /// Inline rows \[\[time s, angle deg\], ...\] (table).
+    pub rows: Option<Vec<(f64, f64)>>,
+}
+
+/// `\[driver.path\]`: closed-loop steering along a path.
+#[derive(Debug, Clone, PartialEq, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PathSection {
+    /// The path's points \[\[x m, y m\], ...\] in the vehicle's start frame.
+    pub points: Option<Vec<(f64, f64)>>,
+    /// A CSV file of `x_m,y_m` rows (a header line first), relative to the
+    /// scenario.
+    pub file: Option<String>,
+    /// `\[driver.path.follower\]`: the steering law's settings.
+    #[serde(default)]
+    pub follower: PathFollowerParams,
 }
 
 /// `\[driver\]`.
@@ -218,6 +257,11 @@ pub struct DriverSection {
     /// The hand-wheel angle profile.
     #[serde(default)]
     pub steer: SteerSection,
+    /// `\[driver.speed\]`: speed hold, throttle release, brake pedal,
+    /// drive torque per wheel; absent = the car coasts.
+    pub speed: Option<LongitudinalParams>,
+    /// `\[driver.path\]`: the path follower; absent = open-loop steering.
+    pub path: Option<PathSection>,
 }
 
 /// Kind of road.
@@ -453,6 +497,10 @@ pub struct ScenarioParts {
     pub road: Road,
     /// The driver's hand-wheel profile.
     pub driver: SteerProfile,
+    /// `\[driver.speed\]`, if written.
+    pub speed: Option<LongitudinalParams>,
+    /// `\[driver.path\]`: the path and the follower's settings, if written.
+    pub path: Option<(std::sync::Arc<Course>, PathFollowerParams)>,
     /// `\[initial\] speed` \[m/s\], for the plant's initial state.
     pub initial_speed: f64,
     /// The held speed \[m/s\] of the yaw controller's neutral-steer
@@ -528,11 +576,18 @@ impl Ctx<'_> {
 impl Scenario {
     /// Parses and validates TOML `text`; `file` names it in errors.
     pub fn parse_str(text: &str, file: &str) -> Result<Self, ScenarioError> {
+        Self::parse_from(text, file, None)
+    }
+
+    /// Parses and validates with the source file known, so files the
+    /// scenario names (a path or steering table) resolve against it.
+    fn parse_from(text: &str, file: &str, source: Option<&Path>) -> Result<Self, ScenarioError> {
         let mut sc: Scenario = toml::from_str(text).map_err(|e| ScenarioError::Parse {
             file: file.to_string(),
             message: plain_message(e.to_string().trim_end()),
         })?;
         sc.lines = KeyLines::of(text);
+        sc.source = source.map(Path::to_path_buf);
         sc.validate_as(file)?;
         Ok(sc)
     }
@@ -548,9 +603,7 @@ impl Scenario {
                     file: file.clone(),
                     source: std::io::Error::other(e.reason()),
                 })?;
-        let mut sc = Self::parse_str(&text, &file)?;
-        sc.source = Some(path.to_path_buf());
-        Ok(sc)
+        Self::parse_from(&text, &file, Some(path))
     }
 
     /// The file name used in error messages.
@@ -587,6 +640,10 @@ impl Scenario {
         };
         self.settings(&cx)?;
         self.steer_profile(&cx)?;
+        self.path(&cx)?;
+        if let Some(sp) = &self.driver.speed {
+            sp.validate().map_err(|e| cx.param("driver.speed", e))?;
+        }
         self.road_params(&cx)?;
         self.check_controls(&cx)?;
         let tick = self.tick();
@@ -662,17 +719,45 @@ impl Scenario {
         let key = |k: &str| format!("driver.steer.{k}");
         let deg = |v: f64| v.to_radians();
         let wrap = |r: Result<SteerProfile, ParamError>| r.map_err(|e| cx.param("driver.steer", e));
+        let present = [
+            ("amplitude_deg", st.amplitude_deg.is_some()),
+            ("start", st.start.is_some()),
+            ("duration", st.duration.is_some()),
+            ("transition", st.transition.is_some()),
+            ("frequency", st.frequency.is_some()),
+            ("dwell", st.dwell.is_some()),
+            ("rate_deg_s", st.rate_deg_s.is_some()),
+            ("max_deg", st.max_deg.is_some()),
+            ("f0", st.f0.is_some()),
+            ("f1", st.f1.is_some()),
+            ("file", st.file.is_some()),
+            ("rows", st.rows.is_some()),
+        ];
+        let kind_name = format!(
+            "kind = \"{}\"",
+            match st.kind {
+                SteerKind::None => "none",
+                SteerKind::Ramp => "ramp",
+                SteerKind::Step => "step",
+                SteerKind::Sine => "sine",
+                SteerKind::SineWithDwell => "sine_with_dwell",
+                SteerKind::ConstantRate => "constant_rate",
+                SteerKind::Chirp => "chirp",
+                SteerKind::Table => "table",
+            }
+        );
+        // Every key the kind does not use must be absent.
+        let only = |allowed: &[&str]| -> Result<(), ScenarioError> {
+            for (k, p) in present {
+                if !allowed.contains(&k) {
+                    cx.unused(&key(k), p, &kind_name)?;
+                }
+            }
+            Ok(())
+        };
         match st.kind {
             SteerKind::None => {
-                for (k, present) in [
-                    ("amplitude_deg", st.amplitude_deg.is_some()),
-                    ("start", st.start.is_some()),
-                    ("duration", st.duration.is_some()),
-                    ("transition", st.transition.is_some()),
-                    ("frequency", st.frequency.is_some()),
-                ] {
-                    cx.unused(&key(k), present, "kind = \"none\"")?;
-                }
+                only(&[])?;
                 Ok(SteerProfile::none())
             }
             SteerKind::Ramp => {
@@ -682,6 +767,7 @@ impl Scenario {
                     "kind = \"ramp\"",
                 )?;
                 cx.unused(&key("frequency"), st.frequency.is_some(), "kind = \"ramp\"")?;
+                only(&["amplitude_deg", "duration", "start"])?;
                 let a = cx.required(&key("amplitude_deg"), st.amplitude_deg, "kind = \"ramp\"")?;
                 let d = cx.required(&key("duration"), st.duration, "kind = \"ramp\"")?;
                 wrap(SteerProfile::ramp(deg(a), st.start.unwrap_or(0.0), d))
@@ -689,6 +775,7 @@ impl Scenario {
             SteerKind::Step => {
                 cx.unused(&key("duration"), st.duration.is_some(), "kind = \"step\"")?;
                 cx.unused(&key("frequency"), st.frequency.is_some(), "kind = \"step\"")?;
+                only(&["amplitude_deg", "transition", "start"])?;
                 let a = cx.required(&key("amplitude_deg"), st.amplitude_deg, "kind = \"step\"")?;
                 wrap(SteerProfile::step(
                     deg(a),
@@ -705,7 +792,56 @@ impl Scenario {
                 )?;
                 let a = cx.required(&key("amplitude_deg"), st.amplitude_deg, "kind = \"sine\"")?;
                 let f = cx.required(&key("frequency"), st.frequency, "kind = \"sine\"")?;
+                only(&["amplitude_deg", "frequency", "start"])?;
                 wrap(SteerProfile::sine(deg(a), f, st.start.unwrap_or(0.0)))
+            }
+            SteerKind::SineWithDwell => {
+                only(&["amplitude_deg", "frequency", "dwell", "start"])?;
+                let a = cx.required(&key("amplitude_deg"), st.amplitude_deg, &kind_name)?;
+                let f = cx.required(&key("frequency"), st.frequency, &kind_name)?;
+                let d = cx.required(&key("dwell"), st.dwell, &kind_name)?;
+                wrap(SteerProfile::sine_with_dwell(deg(a), f, d, st.start.unwrap_or(0.0)))
+            }
+            SteerKind::ConstantRate => {
+                only(&["rate_deg_s", "max_deg", "start"])?;
+                let r = cx.required(&key("rate_deg_s"), st.rate_deg_s, &kind_name)?;
+                let m = cx.required(&key("max_deg"), st.max_deg, &kind_name)?;
+                wrap(SteerProfile::constant_rate(deg(r), st.start.unwrap_or(0.0), deg(m)))
+                    .map_err(|e| rename(e, "driver.steer.rate", "driver.steer.rate_deg_s"))
+                    .map_err(|e| rename(e, "driver.steer.max_angle", "driver.steer.max_deg"))
+            }
+            SteerKind::Chirp => {
+                only(&["amplitude_deg", "f0", "f1", "duration", "start"])?;
+                let a = cx.required(&key("amplitude_deg"), st.amplitude_deg, &kind_name)?;
+                let f0 = cx.required(&key("f0"), st.f0, &kind_name)?;
+                let f1 = cx.required(&key("f1"), st.f1, &kind_name)?;
+                let d = cx.required(&key("duration"), st.duration, &kind_name)?;
+                wrap(SteerProfile::chirp(deg(a), f0, f1, d, st.start.unwrap_or(0.0)))
+            }
+            SteerKind::Table => {
+                only(&["file", "rows"])?;
+                match (&st.file, &st.rows) {
+                    (Some(_), Some(_)) | (None, None) => Err(cx.invalid(
+                        "driver.steer",
+                        "exactly one of `file` (a CSV of time_s,angle_deg) and `rows` (for kind = \"table\")",
+                        if st.file.is_some() { "both" } else { "neither" },
+                    )),
+                    (None, Some(rows)) => {
+                        let rows: Vec<(f64, f64)> = rows.iter().map(|&(t, a)| (t, deg(a))).collect();
+                        SteerProfile::table(&rows).map_err(|e| {
+                            cx.invalid("driver.steer.rows", "rows [time s, angle deg] with times rising from >= 0 and the first angle 0, at least 2", e)
+                        })
+                    }
+                    (Some(f), None) => {
+                        let path = self.resolve(f);
+                        let text = std::fs::read_to_string(&path).map_err(|e| {
+                            cx.invalid("driver.steer.file", "a readable CSV file of time_s,angle_deg rows", format!("{}: {e}", path.display()))
+                        })?;
+                        SteerProfile::table_from_csv(&text, &path.display().to_string()).map_err(|e| {
+                            cx.invalid("driver.steer.file", "a CSV of time_s,angle_deg rows (a header line, times rising from >= 0, first angle 0, at least 2 rows)", e)
+                        })
+                    }
+                }
             }
         }
         .map_err(|e| match e {
@@ -726,6 +862,80 @@ impl Scenario {
             },
             other => other,
         })
+    }
+
+    /// The path of `[driver.path]` and the follower's settings.
+    fn path(&self, cx: &Ctx) -> Result<Option<(Course, PathFollowerParams)>, ScenarioError> {
+        let Some(ps) = &self.driver.path else {
+            return Ok(None);
+        };
+        ps.follower
+            .validate()
+            .map_err(|e| cx.param("driver.path.follower", e))?;
+        let too_few = |key: &str, e: PathError| {
+            cx.invalid(key, "at least 2 distinct, finite points (x m, y m)", e)
+        };
+        let path = match (&ps.points, &ps.file) {
+            (Some(_), Some(_)) | (None, None) => {
+                return Err(cx.invalid(
+                    "driver.path",
+                    "exactly one of `points` and `file`",
+                    if ps.points.is_some() {
+                        "both"
+                    } else {
+                        "neither"
+                    },
+                ));
+            }
+            (Some(points), None) => {
+                Course::from_points(points).map_err(|e| too_few("driver.path.points", e))?
+            }
+            (None, Some(f)) => {
+                let file = self.resolve(f);
+                let name = file.display().to_string();
+                let text = std::fs::read_to_string(&file).map_err(|e| {
+                    cx.invalid(
+                        "driver.path.file",
+                        "a readable CSV file of x_m,y_m rows",
+                        format!("{name}: {e}"),
+                    )
+                })?;
+                let mut pts = Vec::new();
+                for (k, line) in text.lines().enumerate().skip(1) {
+                    let line = line.trim();
+                    if line.is_empty() || line.starts_with('#') {
+                        continue;
+                    }
+                    let f: Vec<&str> = line.split(',').map(str::trim).collect();
+                    match (
+                        f.len(),
+                        f.first().and_then(|v| v.parse::<f64>().ok()),
+                        f.get(1).and_then(|v| v.parse::<f64>().ok()),
+                    ) {
+                        (2, Some(x), Some(y)) => pts.push((x, y)),
+                        _ => {
+                            return Err(cx.invalid(
+                                "driver.path.file",
+                                "rows `x_m,y_m` after a header line",
+                                format!(
+                                    "{name}: line {}: `{}`",
+                                    k + 1,
+                                    crate::scenario::short(line)
+                                ),
+                            ));
+                        }
+                    }
+                }
+                Course::from_points(&pts).map_err(|e| {
+                    cx.invalid(
+                        "driver.path.file",
+                        "at least 2 distinct, finite points (x_m,y_m rows)",
+                        format!("{name}: {e}"),
+                    )
+                })?
+            }
+        };
+        Ok(Some((path, ps.follower)))
     }
 
     fn road_params(&self, cx: &Ctx) -> Result<Option<RandomRoadParams>, ScenarioError> {
@@ -931,9 +1141,37 @@ impl Scenario {
             sensors: self.sensors.clone(),
             road,
             driver,
+            speed: self.driver.speed.clone(),
+            path: self.path(&cx)?.map(|(p, f)| (std::sync::Arc::new(p), f)),
             initial_speed: speed,
             reference_speed,
         })
+    }
+}
+
+/// A line cut to a readable length for a message.
+fn short(line: &str) -> String {
+    bondsim_engine::source::short(line).into_owned()
+}
+
+/// `e` with its key `from` renamed `to` (a constructor's argument name
+/// mapped back to the file's key).
+fn rename(e: ScenarioError, from: &str, to: &str) -> ScenarioError {
+    match e {
+        ScenarioError::Invalid {
+            file,
+            line,
+            key,
+            expected,
+            found,
+        } if key == from => ScenarioError::Invalid {
+            file,
+            line,
+            key: to.into(),
+            expected,
+            found,
+        },
+        other => other,
     }
 }
 
@@ -946,7 +1184,21 @@ fn plain_message(msg: &str) -> String {
     // 45 MB of stderr.
     let msg: Vec<String> = msg
         .lines()
-        .map(|l| bondsim_engine::source::short(l).into_owned())
+        .map(|l| {
+            // An unknown key: cut the key (the file's text), keep the list
+            // of the keys expected (ours, bounded; a long table's list
+            // would otherwise lose its last keys).
+            let (open, close) = ("unknown field `", "`, expected ");
+            match (l.find(open), l.rfind(close)) {
+                (Some(a), Some(b)) if b >= a + open.len() => format!(
+                    "{}{}{}",
+                    &l[..a + open.len()],
+                    bondsim_engine::source::short(&l[a + open.len()..b]),
+                    &l[b..]
+                ),
+                _ => bondsim_engine::source::short(l).into_owned(),
+            }
+        })
         .collect();
     let msg = msg.join("\n");
     let msg = msg.as_str();

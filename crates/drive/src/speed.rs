@@ -54,6 +54,11 @@ pub struct LongitudinalParams {
     /// Wheel speed over which the friction torque builds up \[rad/s\] (>
     /// 0). Default 0.5. Smaller is closer to Coulomb friction but stiffer.
     pub stick_speed: f64,
+    /// Open-loop drive torque per wheel fl, fr, rl, rr \[N m, forward
+    /// positive\], added to the speed hold's for the whole run (also after
+    /// a throttle release: it is not the throttle). Default 0 each; each
+    /// at most `max_torque` in magnitude.
+    pub wheel_torque: [f64; 4],
 }
 
 impl Default for LongitudinalParams {
@@ -70,6 +75,7 @@ impl Default for LongitudinalParams {
             brake_from: 0.0,
             brake_front_share: 0.65,
             stick_speed: 0.5,
+            wheel_torque: [0.0; 4],
         }
     }
 }
@@ -107,6 +113,20 @@ impl LongitudinalParams {
         non_negative("brake_torque", self.brake_torque)?;
         non_negative("brake_from", self.brake_from)?;
         positive("stick_speed", self.stick_speed)?;
+        for (k, &t) in self.wheel_torque.iter().enumerate() {
+            if !(t.is_finite() && t.abs() <= self.max_torque) {
+                return Err(ParamError::new(
+                    [
+                        "wheel_torque[0]",
+                        "wheel_torque[1]",
+                        "wheel_torque[2]",
+                        "wheel_torque[3]",
+                    ][k],
+                    "a torque within +-max_torque, in N m",
+                    t,
+                ));
+            }
+        }
         Ok(())
     }
 }
@@ -216,7 +236,7 @@ impl Longitudinal {
         let rear = 0.5 * total * (1.0 - p.front_share);
         let braking = t >= p.brake_from && p.brake_torque > 0.0;
         for k in 0..4 {
-            let mut torque = if k < 2 { front } else { rear };
+            let mut torque = if k < 2 { front } else { rear } + p.wheel_torque[k];
             if braking {
                 let share = if k < 2 {
                     p.brake_front_share
