@@ -44,6 +44,7 @@ mod element;
 mod error;
 mod params;
 mod spec;
+mod walk;
 
 use rustc_hash::FxHashMap as HashMap;
 use std::path::Path;
@@ -104,12 +105,17 @@ impl ModelFile {
             text,
             lines: &lines,
         };
-        let spec: FileSpec = toml::from_str(text).map_err(|e| {
-            // serde reports the alphabetically first unknown key, and TOML
-            // errors carry only a span: name the first unknown top-level
-            // key in file order, with its own line, first.
-            unknown_top_level_key(rep).unwrap_or_else(|| rep.toml(&e))
-        })?;
+        // The fast path reads files that load; whatever it does not take
+        // goes through serde, whose messages are the ones reported.
+        let spec: FileSpec = match walk::file_spec(text) {
+            Some(spec) => spec,
+            None => toml::from_str(text).map_err(|e| {
+                // serde reports the alphabetically first unknown key, and
+                // TOML errors carry only a span: name the first unknown
+                // top-level key in file order, with its own line, first.
+                unknown_top_level_key(rep).unwrap_or_else(|| rep.toml(&e))
+            })?,
+        };
         let depth = nesting_depth(&spec);
         if depth > MAX_FRAGMENT_DEPTH {
             return Err(FormatError::new(

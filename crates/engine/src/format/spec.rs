@@ -45,7 +45,7 @@ impl<'de> Deserialize<'de> for Num {
 }
 
 /// The whole file: the top-level scope plus fragment definitions.
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct FileSpec {
     #[serde(default)]
@@ -71,7 +71,7 @@ pub(crate) struct FileSpec {
 }
 
 /// A fragment: a scope with power and signal ports.
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct FragmentSpec {
     /// Documentation only.
