@@ -8,7 +8,8 @@
 //!    it does not wait for the lock cargo holds while testing) and installed;
 //! 3. the FMUs exported once with this `bondsim` binary, and the reference
 //!    outputs of the CLI that the package must reproduce: `bondsim run` of
-//!    `crates/python/tests/data/fmu_steer.toml`, `bondsim sweep` of
+//!    `crates/python/tests/data/fmu_steer.toml` (and of `fmu_steer_steer.toml`,
+//!    `fmu_steer_brake.toml`, the same with a yaw controller), `bondsim sweep` of
 //!    `crates/python/tests/data/sweep_grid.toml` and `bondsim test fmvss126
 //!    --control none`;
 //! 4. pytest on `crates/python/tests`, which must collect and pass tests
@@ -162,6 +163,24 @@ fn fmpy_and_python_package_checks() {
         ],
     );
 
+    // The same manoeuvre with each of the paper's yaw controllers, for the
+    // vehicle FMU's built-in controllers (`control.yaw`).
+    let controlled = work.join("controlled");
+    for mode in ["steer", "brake"] {
+        bondsim(
+            "bondsim run (reference trace with a yaw controller)",
+            &[
+                "run",
+                &root
+                    .join(format!("crates/python/tests/data/fmu_steer_{mode}.toml"))
+                    .display()
+                    .to_string(),
+                "--out",
+                &controlled.join(mode).display().to_string(),
+                "--force",
+            ],
+        );
+    }
     let sweep = work.join("sweep");
     bondsim(
         "bondsim sweep (reference results)",
@@ -197,6 +216,7 @@ fn fmpy_and_python_package_checks() {
         .env("BONDSIM_FMUS", &fmus)
         .env("BONDSIM_ROOT", &root)
         .env("BONDSIM_STEER_TRACE", steer.join("trace.csv"))
+        .env("BONDSIM_CONTROLLED_TRACES", &controlled)
         .env("BONDSIM_SWEEP_RESULTS", sweep.join("results.csv"))
         .env("BONDSIM_TEST_REPORT", safety.join("report.json"))
         .current_dir(&work)

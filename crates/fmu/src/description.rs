@@ -102,6 +102,23 @@ pub fn model_description(h: &Header<'_>, table: &VariableTable, ifaces: Interfac
         "        <Item name=\"dopri5\" value=\"2\" description=\"adaptive Dormand-Prince 5(4), tolerances solver.rtol and solver.atol\"/>\n",
         "      </Enumeration>\n",
         "    </SimpleType>\n",
+    ));
+    if table
+        .vars
+        .iter()
+        .any(|v| v.enumeration == Some(crate::variables::YAW_CONTROL_TYPE))
+    {
+        s.push_str(concat!(
+            "    <SimpleType name=\"YawControl\">\n",
+            "      <Enumeration>\n",
+            "        <Item name=\"none\" value=\"1\" description=\"no built-in controller: the importer drives every input\"/>\n",
+            "        <Item name=\"steer\" value=\"2\" description=\"PI yaw-rate control through steer_motor_current (the paper's steering controller)\"/>\n",
+            "        <Item name=\"brake\" value=\"3\" description=\"PI yaw-rate control through brake_current_fl..rr with the slip limiter (the paper's brake controller)\"/>\n",
+            "      </Enumeration>\n",
+            "    </SimpleType>\n",
+        ));
+    }
+    s.push_str(concat!(
         "  </TypeDefinitions>\n",
         "  <LogCategories>\n",
         "    <Category name=\"logStatusError\" description=\"why a call returned fmi2Error\"/>\n",
@@ -128,8 +145,8 @@ pub fn model_description(h: &Header<'_>, table: &VariableTable, ifaces: Interfac
             let _ = write!(s, r#" initial="{i}""#);
         }
         s.push_str(">\n");
-        if v.enumeration {
-            let _ = write!(s, r#"      <Enumeration declaredType="Integrator""#);
+        if let Some(ty) = v.enumeration {
+            let _ = write!(s, r#"      <Enumeration declaredType="{ty}""#);
             if let Some(x) = v.start {
                 let _ = write!(s, r#" start="{}""#, x as i64);
             }

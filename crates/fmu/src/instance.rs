@@ -11,6 +11,7 @@
 use bondsim_engine::Evaluator;
 use bondsim_ode::{AnyIntegrator, Integrator, IntegratorKind, IntegratorSettings, OdeSystem};
 
+use crate::control::{BuiltIn, YawControl};
 use crate::error::FmuError;
 use crate::source::{Compiled, ModelSource, SourceKind};
 use crate::variables::{Method, Role, Solver, VariableTable};
@@ -84,6 +85,10 @@ pub struct Instance {
     values_dirty: bool,
     speed: f64,
     solver: Solver,
+    /// `control.yaw`: which built-in yaw controller runs.
+    yaw: YawControl,
+    /// The built-in controller, from fmi2ExitInitializationMode on.
+    builtin: Option<BuiltIn>,
     compiled: Compiled,
     evaluator: Evaluator,
     integrator: Option<AnyIntegrator>,
@@ -140,6 +145,8 @@ impl Instance {
             values_dirty: false,
             speed,
             solver: Solver::default(),
+            yaw: YawControl::None,
+            builtin: None,
             compiled,
             evaluator,
             integrator: None,
@@ -281,8 +288,32 @@ impl Instance {
             s.require("fmi2ExitInitializationMode", &[Phase::Initialization])?;
             s.ensure_compiled()?;
             match s.kind {
+                Kind::ModelExchange if s.yaw != YawControl::None => {
+                    return Err(FmuError::bad(
+                        "fmi2ExitInitializationMode",
+                        format!(
+                            "`control.yaw` = {}: the built-in controllers run in co-simulation only (they are discrete, ticked every period); use the co-simulation interface or leave it at none",
+                            s.yaw.name()
+                        ),
+                    ));
+                }
                 Kind::ModelExchange => s.phase = Phase::EventMode,
                 Kind::CoSimulation => {
+                    s.builtin = match &s.compiled.vehicle {
+                        Some(v) => BuiltIn::new(s.yaw, v, s.time).map_err(|m| {
+                            FmuError::bad(
+                                "fmi2ExitInitializationMode",
+                                format!("`control.yaw` = {}: {m}", s.yaw.name()),
+                            )
+                        })?,
+                        None => None,
+                    };
+                    // Its commands start at zero, as in a run.
+                    if let Some(b) = &s.builtin {
+                        for &i in b.claimed() {
+                            s.u[i] = 0.0;
+                        }
+                    }
                     let settings = IntegratorSettings {
                         kind: match s.solver.method {
                             Method::Rk4 => IntegratorKind::Rk4,
@@ -372,7 +403,9 @@ impl Instance {
                     self.evaluate_derivatives();
                     self.dx[i]
                 }
-                Role::SolverMethod => return self.guard(|_| Err(wrong_type(F, vr, "Integer"))),
+                Role::SolverMethod | Role::ControlYaw => {
+                    return self.guard(|_| Err(wrong_type(F, vr, "Integer")));
+                }
             };
         }
         Ok(())
@@ -428,6 +461,9 @@ impl Instance {
                     )
                 };
                 match v.role {
+                    // An input the built-in controller drives keeps its
+                    // command (docs/interop.md).
+                    Role::Input(i) if s.builtin.as_ref().is_some_and(|b| b.drives(i)) => {}
                     Role::Input(i) => s.u[i] = value,
                     Role::State(_) | Role::Parameter(_) | Role::InitialSpeed | Role::SolverStep
                     | Role::SolverRtol | Role::SolverAtol
@@ -467,7 +503,7 @@ impl Instance {
                     Role::Output(_) | Role::Derivative(_) => {
                         return Err(FmuError::bad(F, format!("`{}` is computed by the model and cannot be set", v.name)));
                     }
-                    Role::SolverMethod => return Err(wrong_type(F, vr, "Integer")),
+                    Role::SolverMethod | Role::ControlYaw => return Err(wrong_type(F, vr, "Integer")),
                 }
             }
             s.invalidate();
@@ -475,21 +511,23 @@ impl Instance {
         })
     }
 
-    /// fmi2GetInteger (only `solver.method`).
+    /// fmi2GetInteger (`solver.method`, `control.yaw`).
     pub fn get_integer(&mut self, vrs: &[u32], out: &mut [i32]) -> Result<(), FmuError> {
         const F: &str = "fmi2GetInteger";
         self.require(F, &Self::GET_PHASES)?;
         check_len(F, "values", out.len(), vrs.len())?;
         for (&vr, slot) in vrs.iter().zip(out.iter_mut()) {
-            if self.role(F, vr)? != Role::SolverMethod {
-                return self.guard(|_| Err(wrong_type(F, vr, "Real")));
-            }
-            *slot = self.solver.method as i32;
+            *slot = match self.role(F, vr)? {
+                Role::SolverMethod => self.solver.method as i32,
+                Role::ControlYaw => self.yaw as i32,
+                _ => return self.guard(|_| Err(wrong_type(F, vr, "Real"))),
+            };
         }
         Ok(())
     }
 
-    /// fmi2SetInteger (only `solver.method`: 1 = rk4, 2 = dopri5).
+    /// fmi2SetInteger (`solver.method`: 1 = rk4, 2 = dopri5; the vehicle's
+    /// `control.yaw`: 1 = none, 2 = steer, 3 = brake).
     pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Result<(), FmuError> {
         const F: &str = "fmi2SetInteger";
         self.guard(|s| {
@@ -504,15 +542,29 @@ impl Instance {
                         count,
                     });
                 };
-                if v.role != Role::SolverMethod {
-                    return Err(wrong_type(F, vr, "Real"));
+                match v.role {
+                    Role::SolverMethod => {
+                        s.solver.method = Method::from_value(value).ok_or_else(|| {
+                            FmuError::bad(
+                                F,
+                                format!(
+                                    "`solver.method` = {value}: expected 1 (rk4) or 2 (dopri5)"
+                                ),
+                            )
+                        })?;
+                    }
+                    Role::ControlYaw => {
+                        s.yaw = YawControl::from_value(value).ok_or_else(|| {
+                            FmuError::bad(
+                                F,
+                                format!(
+                                    "`control.yaw` = {value}: expected 1 (none), 2 (steer) or 3 (brake)"
+                                ),
+                            )
+                        })?;
+                    }
+                    _ => return Err(wrong_type(F, vr, "Real")),
                 }
-                s.solver.method = Method::from_value(value).ok_or_else(|| {
-                    FmuError::bad(
-                        F,
-                        format!("`solver.method` = {value}: expected 1 (rk4) or 2 (dopri5)"),
-                    )
-                })?;
             }
             Ok(())
         })
@@ -557,23 +609,45 @@ impl Instance {
                     ),
                 ));
             }
+            let end = t + h;
             let n = s.table.states;
             let integ = s
                 .integrator
                 .as_mut()
                 .expect("built at fmi2ExitInitializationMode");
-            let mut sys = System {
-                ev: &mut s.evaluator,
-                u: &s.u,
-                n,
-            };
-            integ
-                .integrate(&mut sys, t, t + h, &mut s.x)
-                .map_err(|e| FmuError::Integration {
-                    t,
-                    message: e.to_string(),
-                })?;
-            s.time = t + h;
+            // Without a built-in controller: one piece. With one: ticks at
+            // its times (k P), the inputs it drives held in between, as
+            // `bondsim run`'s runner does.
+            let mut ta = t;
+            loop {
+                let mut tb = end;
+                if let Some(b) = s.builtin.as_mut() {
+                    let eps = 1e-9 * b.period_s();
+                    if b.next_tick() <= ta + eps {
+                        s.evaluator.outputs(ta, &s.x, &s.u, &mut s.y);
+                        b.tick(ta, &s.x, &mut s.u, &s.y);
+                    }
+                    if b.next_tick() < end - eps {
+                        tb = b.next_tick();
+                    }
+                }
+                let mut sys = System {
+                    ev: &mut s.evaluator,
+                    u: &s.u,
+                    n,
+                };
+                integ
+                    .integrate(&mut sys, ta, tb, &mut s.x)
+                    .map_err(|e| FmuError::Integration {
+                        t: ta,
+                        message: e.to_string(),
+                    })?;
+                if tb >= end {
+                    break;
+                }
+                ta = tb;
+            }
+            s.time = end;
             s.invalidate();
             Ok(())
         })
@@ -875,6 +949,105 @@ mod tests {
             .evaluator()
             .outputs(0.01, &xs, &[0.1], &mut expect);
         assert_eq!(after, expect);
+    }
+
+    /// Drives the vehicle co-simulation instance with `control.yaw` =
+    /// `mode` through the steer ramp of `data/fmu_steer_<mode>.toml` and
+    /// returns (yaw rate every 10 ms, the reference trace of the runner).
+    fn builtin_against_runner(mode: YawControl) -> (Vec<f64>, bondsim_sim::trace::Trace) {
+        let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("../python/tests/data");
+        let file = match mode {
+            YawControl::None => "fmu_steer.toml".to_string(),
+            m => format!("fmu_steer_{}.toml", m.name()),
+        };
+        let scenario = bondsim_drive::scenario::Scenario::from_file(&data.join(file)).unwrap();
+        let trace = bondsim_drive::vehicle_plant::simulation_from_scenario(&scenario)
+            .unwrap()
+            .run(|_| {})
+            .unwrap();
+        let mut fmu =
+            Instance::new(ModelSource::vehicle(None).unwrap(), Kind::CoSimulation).unwrap();
+        let t = fmu.table().clone();
+        let yaw_vr = t.vr("control.yaw").unwrap();
+        fmu.set_integer(&[yaw_vr], &[mode as i32]).unwrap();
+        let mut got = [0];
+        fmu.get_integer(&[yaw_vr], &mut got).unwrap();
+        assert_eq!(got[0], mode as i32);
+        fmu.enter_initialization().unwrap();
+        fmu.exit_initialization().unwrap();
+        let (rate, steer, yaw) = (
+            t.vr("handwheel_rate").unwrap(),
+            t.vr("steer_motor_current").unwrap(),
+            t.vr("yaw_rate").unwrap(),
+        );
+        let h = 1e-3;
+        let ramp = 45f64.to_radians();
+        let mut r = [0.0];
+        fmu.get_real(&[yaw], &mut r).unwrap();
+        let mut out = vec![r[0]];
+        for k in 0..3000 {
+            let tk = k as f64 * h;
+            let w = if (0.5..1.5).contains(&tk) { ramp } else { 0.0 };
+            fmu.set_real(&[rate], &[w]).unwrap();
+            if mode != YawControl::None {
+                // A value for an input the controller drives is ignored
+                // (the brake controller does not drive the steering: for
+                // it this must be the controller's zero, see below).
+                fmu.set_real(
+                    &[steer],
+                    &[if mode == YawControl::Steer { 55.0 } else { 0.0 }],
+                )
+                .unwrap();
+            }
+            fmu.do_step(tk, h).unwrap();
+            if (k + 1) % 10 == 0 {
+                fmu.get_real(&[yaw], &mut r).unwrap();
+                out.push(r[0]);
+            }
+        }
+        (out, trace)
+    }
+
+    #[test]
+    fn built_in_yaw_controllers_tick_as_the_runner_does() {
+        // The first 3 s (the ramp and the turn-in) against `bondsim run` of
+        // the same manoeuvre with the same controller, row by row.
+        let mut runs = Vec::new();
+        for mode in [YawControl::None, YawControl::Steer, YawControl::Brake] {
+            let (yaw, trace) = builtin_against_runner(mode);
+            let reference = trace.column("yaw_rate").unwrap();
+            let scale = reference.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            assert!(scale > 0.1, "the manoeuvre turns the car");
+            for (k, (a, b)) in yaw.iter().zip(&reference).enumerate() {
+                assert!(
+                    (a - b).abs() <= 1e-9 * scale,
+                    "{mode:?}: row {k}: FMU {a}, bondsim run {b}"
+                );
+            }
+            runs.push(yaw);
+        }
+        // The controllers act: each gives its own yaw rate.
+        let differ = |a: &[f64], b: &[f64]| a.iter().zip(b).any(|(x, y)| (x - y).abs() > 1e-3);
+        assert!(differ(&runs[1], &runs[0]), "steer vs none");
+        assert!(differ(&runs[2], &runs[0]), "brake vs none");
+        assert!(differ(&runs[1], &runs[2]), "steer vs brake");
+    }
+
+    #[test]
+    fn built_in_controllers_are_refused_in_model_exchange() {
+        let mut me =
+            Instance::new(ModelSource::vehicle(None).unwrap(), Kind::ModelExchange).unwrap();
+        let vr = me.table().vr("control.yaw").unwrap();
+        let err = me.set_integer(&[vr], &[4]).unwrap_err().to_string();
+        assert!(
+            err.contains("expected 1 (none), 2 (steer) or 3 (brake)"),
+            "{err}"
+        );
+        me.reset().unwrap();
+        me.set_integer(&[vr], &[2]).unwrap();
+        me.enter_initialization().unwrap();
+        let err = me.exit_initialization().unwrap_err().to_string();
+        assert!(err.contains("co-simulation only"), "{err}");
     }
 
     #[test]

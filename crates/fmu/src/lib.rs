@@ -14,7 +14,8 @@
 //!   the resources. The CLI's `bondsim fmu export` calls it.
 //!
 //! The variables and their value references are described in
-//! [`variables`]; the FMI state machine and its checks in [`instance`].
+//! [`variables`]; the FMI state machine and its checks in [`instance`];
+//! the vehicle's optional built-in yaw controllers in [`control`].
 //! `docs/interop.md` explains the design.
 //!
 //! ```
@@ -42,6 +43,7 @@
 //! assert!(fmu.do_step(1.0, -0.1).is_err()); // a negative step is an error
 //! ```
 
+pub mod control;
 pub mod description;
 pub mod error;
 pub mod export;

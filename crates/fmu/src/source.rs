@@ -363,14 +363,15 @@ fn flatten(prefix: &str, t: &toml::Table, f: &mut dyn FnMut(&str, f64)) {
 
 fn parameter(name: String, value: f64, note: Option<&str>) -> Parameter {
     let description = note.unwrap_or_default().trim().to_string();
-    // The unit is the last bracketed group of the comment: "Sprung mass m [kg]."
+    // The unit is the last bracketed group of the comment that is not a
+    // range: "Sprung mass m [kg].", "friction coefficient mu [1], in
+    // [0.01, 3]." (a unit has no comma).
     let unit = description
-        .rfind('[')
-        .and_then(|i| {
-            description[i + 1..]
-                .find(']')
-                .map(|j| &description[i + 1..i + 1 + j])
-        })
+        .split('[')
+        .skip(1)
+        .filter_map(|part| part.split_once(']').map(|(u, _)| u.trim()))
+        .filter(|u| !u.contains(','))
+        .last()
         .filter(|u| !u.is_empty() && *u != "1" && *u != "-")
         .unwrap_or_default()
         .to_string();
@@ -430,6 +431,25 @@ mod tests {
         assert_eq!(names, ["capacitance", "inductance", "resistance", "supply"]);
         assert_eq!(p[3].value, 12.0);
         assert_eq!(p[3].description, "V");
+    }
+
+    #[test]
+    fn vehicle_parameter_units_come_from_the_defaults_comments() {
+        let p = ModelSource::vehicle(None).unwrap().parameters().unwrap();
+        let unit = |name: &str| {
+            p.iter()
+                .find(|p| p.name == name)
+                .map(|p| p.unit.clone())
+                .unwrap()
+        };
+        assert_eq!(unit("body.mass"), "kg");
+        assert_eq!(unit("steering.motor_inertia"), "kg m^2");
+        // "[1], in [0.01, 3]": dimensionless; the range is not a unit.
+        assert_eq!(unit("tyre.road_friction"), "");
+        assert!(
+            p.iter().all(|p| !p.unit.contains(',')),
+            "a range taken for a unit"
+        );
     }
 
     #[test]

@@ -13,9 +13,10 @@
 //! | states `x` (a state named like an output gets the prefix `state.`) | local | continuous | exact (start 0) for a model file; calculated (static equilibrium) for the vehicle |
 //! | derivatives `der(x)` | local | continuous | calculated |
 //! | model parameters | parameter | fixed | exact |
-//! | `initial.speed` (vehicle only) | parameter | fixed | exact |
+//! | `initial.speed`, `control.yaw` (vehicle only) | parameter | fixed | exact |
 //! | `solver.method`, `solver.step`, `solver.rtol`, `solver.atol` (co-simulation) | parameter | fixed | exact |
 
+use crate::control::YawControl;
 use crate::source::{Compiled, Parameter, SourceKind};
 
 /// The co-simulation integrator.
@@ -65,6 +66,11 @@ impl Default for Solver {
     }
 }
 
+/// `TypeDefinitions` name of `solver.method`'s enumeration.
+pub const INTEGRATOR_TYPE: &str = "Integrator";
+/// `TypeDefinitions` name of `control.yaw`'s enumeration.
+pub const YAW_CONTROL_TYPE: &str = "YawControl";
+
 /// The default initial speed of the vehicle FMU \[m/s\]: the paper's
 /// manoeuvre speed.
 pub const DEFAULT_SPEED: f64 = 12.5;
@@ -92,6 +98,9 @@ pub enum Role {
     SolverRtol,
     /// `solver.atol`.
     SolverAtol,
+    /// `control.yaw` (vehicle only; an enumeration, set with
+    /// fmi2SetInteger): the built-in yaw controller, [`crate::control`].
+    ControlYaw,
 }
 
 /// FMI causality.
@@ -140,9 +149,10 @@ pub struct Variable {
     pub description: String,
     /// For a derivative: the 1-based index of its state.
     pub derivative_of: Option<usize>,
-    /// Whether it is the integrator enumeration (an Integer-valued
-    /// variable) rather than a Real.
-    pub enumeration: bool,
+    /// For an enumeration (an Integer-valued variable, rather than a
+    /// Real): the name of its type in `TypeDefinitions`
+    /// ([`INTEGRATOR_TYPE`], [`YAW_CONTROL_TYPE`]).
+    pub enumeration: Option<&'static str>,
 }
 
 /// Every variable of an FMU.
@@ -169,7 +179,7 @@ fn real(name: String, role: Role, causality: Causality, variability: &'static st
         unit: String::new(),
         description: String::new(),
         derivative_of: None,
-        enumeration: false,
+        enumeration: None,
     }
 }
 
@@ -277,7 +287,11 @@ impl VariableTable {
             v.start = Some(start);
             v.unit = unit.to_string();
             v.description = description.to_string();
-            v.enumeration = role == Role::SolverMethod;
+            v.enumeration = match role {
+                Role::SolverMethod => Some(INTEGRATOR_TYPE),
+                Role::ControlYaw => Some(YAW_CONTROL_TYPE),
+                _ => None,
+            };
             vars.push(v);
         };
         if kind == SourceKind::Vehicle {
@@ -287,6 +301,13 @@ impl VariableTable {
                 DEFAULT_SPEED,
                 "m/s",
                 "initial forward speed; the states start at the static equilibrium driving straight at it",
+            );
+            extra(
+                "control.yaw",
+                Role::ControlYaw,
+                YawControl::None as i32 as f64,
+                "",
+                "built-in yaw controller (co-simulation only): none, steer (PI through steer_motor_current) or brake (PI through brake_current_fl..rr, slip-limited), the scenario defaults, ticked every 1 ms; it drives the inputs it claims",
             );
         }
         let s = Solver::default();

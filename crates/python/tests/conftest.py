@@ -41,6 +41,21 @@ def steer_trace():
 
 
 @pytest.fixture(scope="session")
+def controlled_trace():
+    """`bondsim run crates/python/tests/data/fmu_steer_<mode>.toml`'s trace
+    as {column: array}, for mode "steer" or "brake"."""
+    folder = _env_path("BONDSIM_CONTROLLED_TRACES")
+
+    def load(mode):
+        with open(folder / mode / "trace.csv", newline="") as f:
+            rows = list(csv.reader(f))
+        header, data = rows[0], np.array(rows[1:], dtype=float)
+        return {name: data[:, i] for i, name in enumerate(header)}
+
+    return load
+
+
+@pytest.fixture(scope="session")
 def sweep_results():
     """`bondsim sweep crates/python/tests/data/sweep_grid.toml`'s results.csv
     as (header, rows of str)."""
