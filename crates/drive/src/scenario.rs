@@ -60,7 +60,7 @@ use bondsim_sim::error::{ParamError, integer_ratio};
 use bondsim_sim::runner::{SensorSuite, SimConfig, check_size};
 use bondsim_sim::sensor::SensorConfig;
 
-use crate::closed_loop::standard_output;
+use crate::closed_loop::{STANDARD_COLUMNS, standard_output};
 use crate::controller::{
     BrakeYaw, BrakeYawParams, NeutralSteer, Skyhook, SkyhookParams, SteerYaw, SteerYawParams,
 };
@@ -421,6 +421,10 @@ pub struct Scenario {
     /// The file it was read from, if any.
     #[serde(skip)]
     pub source: Option<PathBuf>,
+    /// The name [`Scenario::parse_str`] was given for the text (usually its
+    /// file), for messages when there is no [`Scenario::source`].
+    #[serde(skip)]
+    pub origin: Option<String>,
     /// Line of every key and table header written in the text, by dotted
     /// path (empty for a scenario built in code).
     #[serde(skip)]
@@ -582,13 +586,29 @@ impl Scenario {
     /// Parses and validates with the source file known, so files the
     /// scenario names (a path or steering table) resolve against it.
     fn parse_from(text: &str, file: &str, source: Option<&Path>) -> Result<Self, ScenarioError> {
-        let mut sc: Scenario = toml::from_str(text).map_err(|e| ScenarioError::Parse {
-            file: file.to_string(),
-            message: plain_message(e.to_string().trim_end()),
+        let mut sc: Scenario = toml::from_str(text).map_err(|e| {
+            // A file with no key at all (empty, or only comments).
+            let empty = text.parse::<toml::Table>().is_ok_and(|t| t.is_empty());
+            let message = if empty {
+                "the file has no settings; a scenario needs at least `[sim] duration` and `[initial] speed` (see docs/scenario-format.md)".to_string()
+            } else {
+                plain_message(e.to_string().trim_end())
+            };
+            ScenarioError::Parse {
+                file: file.to_string(),
+                message,
+            }
         })?;
         sc.lines = KeyLines::of(text);
         sc.source = source.map(Path::to_path_buf);
+        sc.origin = Some(file.to_string());
         sc.validate_as(file)?;
+        // What the user wrote (code may add a standard column, as a sweep's
+        // metrics do).
+        sc.check_columns(&Ctx {
+            file,
+            lines: &sc.lines,
+        })?;
         Ok(sc)
     }
 
@@ -606,11 +626,15 @@ impl Scenario {
         Self::parse_from(&text, &file, Some(path))
     }
 
-    /// The file name used in error messages.
-    fn label(&self) -> String {
-        self.source
-            .as_ref()
-            .map_or_else(|| "<scenario>".to_string(), |p| p.display().to_string())
+    /// The file name used in messages: the file it was read from, else the
+    /// name given to [`Scenario::parse_str`], else `<scenario>` (built in
+    /// code).
+    pub fn label(&self) -> String {
+        match (&self.source, &self.origin) {
+            (Some(p), _) => p.display().to_string(),
+            (None, Some(o)) => o.clone(),
+            (None, None) => "<scenario>".to_string(),
+        }
     }
 
     /// A path given relative to the scenario file (as `\[vehicle\] file` may
@@ -654,6 +678,37 @@ impl Scenario {
         let iv = cx.positive("output.interval", self.output.interval)?;
         if integer_ratio(iv, tick).is_none() {
             return Err(cx.invalid("output.interval", "a whole multiple of the tick", iv));
+        }
+        Ok(())
+    }
+
+    /// `output.columns` as written in a file: names of signals to add to the
+    /// standard columns, each once, none a standard column (those are always
+    /// written).
+    fn check_columns(&self, cx: &Ctx) -> Result<(), ScenarioError> {
+        let columns = &self.output.columns;
+        for (i, c) in columns.iter().enumerate() {
+            let shown = format!("`{}`", bondsim_engine::source::short(c));
+            if c.trim().is_empty() {
+                return Err(cx.invalid("output.columns", "signal names", "an empty name"));
+            }
+            if STANDARD_COLUMNS.contains(&c.as_str()) {
+                return Err(cx.invalid(
+                    "output.columns",
+                    &format!(
+                        "extra columns only; {shown} is a standard column, always in the trace (the standard columns: {})",
+                        STANDARD_COLUMNS.join(", ")
+                    ),
+                    shown.clone(),
+                ));
+            }
+            if columns[..i].contains(c) {
+                return Err(cx.invalid(
+                    "output.columns",
+                    "each column once",
+                    format!("{shown} twice"),
+                ));
+            }
         }
         Ok(())
     }

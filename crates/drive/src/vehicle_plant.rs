@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 
 use bondsim_engine::Evaluator;
-use bondsim_vehicle::params::VehicleParams;
+use bondsim_vehicle::params::{ParamsError, ParamsErrorKind, VehicleParams};
 use bondsim_vehicle::{Vehicle, VehicleError};
 use thiserror::Error;
 
@@ -14,7 +14,7 @@ use bondsim_sim::runner::{SimError, Simulation};
 
 use crate::closed_loop::from_parts;
 use crate::geometry::VehicleGeometry;
-use crate::scenario::{Scenario, ScenarioError};
+use crate::scenario::{KeyLines, Scenario, ScenarioError};
 use crate::validity::VehicleMonitor;
 
 /// The Margolis-Shim vehicle model (compiled from its bond graph) behind the
@@ -112,14 +112,11 @@ pub enum RunSetupError {
     /// The scenario file is invalid.
     #[error(transparent)]
     Scenario(#[from] ScenarioError),
-    /// The `[vehicle]` section or the vehicle file it names is invalid.
-    #[error("{file}: [vehicle]: {message}")]
-    Vehicle {
-        /// The scenario (or vehicle) file.
-        file: String,
-        /// What is wrong.
-        message: String,
-    },
+    /// A key of `[vehicle]`, or of the vehicle file it names, is invalid:
+    /// the error names the file the key is written in, its line and the
+    /// key.
+    #[error(transparent)]
+    VehicleParams(#[from] ParamsError),
     /// The vehicle parameters are invalid.
     #[error(transparent)]
     VehicleModel(#[from] VehicleError),
@@ -140,60 +137,155 @@ fn merge(base: &mut toml::Table, over: &toml::Table) {
     }
 }
 
+/// Whether the dotted `path` (or a table on it) is given in `table`.
+fn has_path(table: &toml::Table, path: &str) -> bool {
+    let mut t = table;
+    let mut parts = path.split('.').peekable();
+    while let Some(p) = parts.next() {
+        match t.get(p) {
+            None => return false,
+            Some(toml::Value::Table(inner)) => t = inner,
+            Some(_) => return parts.peek().is_none(),
+        }
+    }
+    true
+}
+
+/// `an integer`, `a string`, ...: the TOML type of `v` for a message.
+fn a_type(v: &toml::Value) -> String {
+    let t = v.type_str();
+    let article = if matches!(t, "integer" | "array") {
+        "an"
+    } else {
+        "a"
+    };
+    format!("{article} {t}")
+}
+
+/// The sections a `[vehicle]` overlay may have besides `file`: the
+/// top-level tables of `vehicle/default.toml`.
+fn vehicle_sections() -> Vec<String> {
+    match toml::Table::try_from(VehicleParams::default()) {
+        Ok(t) => t.keys().cloned().collect(),
+        Err(_) => Vec::new(),
+    }
+}
+
 /// The vehicle parameters a scenario asks for: Table 1, overlaid with the
 /// file named by `[vehicle] file` (relative to the scenario), overlaid with
 /// the other keys of `[vehicle]` (same layout as `vehicle/default.toml`,
 /// e.g. `[vehicle.tyre] model = "pacejka"`).
+///
+/// An invalid value is a [`ParamsError`] naming the file it was written in
+/// and its line there: the scenario (key `vehicle.<section>.<key>`) for a
+/// key of `[vehicle]`, the vehicle file (key `<section>.<key>`) for one of
+/// its keys.
 pub fn vehicle_params(scenario: &Scenario) -> Result<VehicleParams, RunSetupError> {
-    let scenario_file = scenario
-        .source
-        .as_ref()
-        .map(|p| p.display().to_string())
-        .unwrap_or_else(|| "<scenario>".to_string());
-    let mut table = toml::Table::new();
-    let mut origin = format!("{scenario_file} [vehicle]");
+    let scenario_file = scenario.label();
+    let in_scenario = |key: &str, kind: ParamsErrorKind| ParamsError {
+        origin: scenario_file.clone(),
+        line: scenario.lines.line(key),
+        key: Some(key.to_string()),
+        kind,
+    };
     let mut overrides = scenario.vehicle.clone();
-    if let Some(file) = overrides.remove("file") {
+    let file = overrides.remove("file");
+    let sections = vehicle_sections();
+    for (k, v) in &overrides {
+        if !sections.contains(k) {
+            let mut accepted = vec!["file".to_string()];
+            accepted.extend(sections.iter().cloned());
+            let hint = bondsim_sim::error::did_you_mean(k, &accepted)
+                .map(|m| format!("; did you mean `{m}`?"))
+                .unwrap_or_default();
+            return Err(in_scenario(
+                &format!("vehicle.{k}"),
+                ParamsErrorKind::UnknownKey(format!(
+                    "`{}` is not a key of [vehicle]; expected one of {}{hint}",
+                    bondsim_engine::source::short(k),
+                    accepted
+                        .iter()
+                        .map(|a| format!("`{a}`"))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                )),
+            )
+            .into());
+        }
+        if !v.is_table() {
+            return Err(in_scenario(
+                &format!("vehicle.{k}"),
+                ParamsErrorKind::WrongType {
+                    message: format!("found {}", a_type(v)),
+                    expected: format!("`[vehicle.{k}]` must be a table of parameters"),
+                },
+            )
+            .into());
+        }
+    }
+    let mut table = toml::Table::new();
+    let mut from_file: Option<(String, KeyLines)> = None;
+    if let Some(file) = file {
         let toml::Value::String(rel) = file else {
-            return Err(RunSetupError::Vehicle {
-                file: scenario_file,
-                message: "`vehicle.file` must be a string (a path to a vehicle TOML file)".into(),
-            });
+            return Err(in_scenario(
+                "vehicle.file",
+                ParamsErrorKind::WrongType {
+                    message: format!("found {}", a_type(&file)),
+                    expected:
+                        "must be a string: a path to a vehicle TOML file, relative to the scenario"
+                            .into(),
+                },
+            )
+            .into());
         };
         let path: PathBuf = scenario.resolve(&rel);
+        let name = path.display().to_string();
         let text =
             bondsim_engine::source::read_text(&path, bondsim_engine::source::DEFAULT_MAX_BYTES)
-                .map_err(|e| RunSetupError::Vehicle {
-                    file: scenario_file.clone(),
-                    message: format!(
-                        "cannot read vehicle file {}: {}",
-                        path.display(),
-                        e.reason()
-                    ),
+                .map_err(|e| {
+                    in_scenario(
+                        "vehicle.file",
+                        ParamsErrorKind::Io(std::io::Error::other(format!(
+                            "{name}: {}",
+                            e.reason()
+                        ))),
+                    )
                 })?;
-        // Parse the file on its own first so its errors name it and its lines.
-        VehicleParams::from_toml_str(&text, &path.display().to_string()).map_err(|e| {
-            RunSetupError::Vehicle {
-                file: scenario_file.clone(),
-                message: e.to_string(),
-            }
+        // The file on its own first: its errors name it and its lines.
+        VehicleParams::from_toml_str(&text, &name)?;
+        table = text.parse::<toml::Table>().map_err(|e| ParamsError {
+            origin: name.clone(),
+            key: None,
+            line: None,
+            kind: ParamsErrorKind::Syntax(bondsim_engine::source::short(e.message()).into_owned()),
         })?;
-        table = text
-            .parse::<toml::Table>()
-            .map_err(|e| RunSetupError::Vehicle {
-                file: path.display().to_string(),
-                message: e.to_string(),
-            })?;
-        origin = format!("{} overlaid with {scenario_file} [vehicle]", path.display());
+        from_file = Some((name, KeyLines::of(&text)));
     }
     merge(&mut table, &overrides);
-    let text = toml::to_string(&table).map_err(|e| RunSetupError::Vehicle {
-        file: scenario_file.clone(),
-        message: e.to_string(),
+    let text = toml::to_string(&table).map_err(|e| {
+        in_scenario(
+            "vehicle",
+            ParamsErrorKind::Syntax(bondsim_engine::source::short(&e.to_string()).into_owned()),
+        )
     })?;
-    VehicleParams::from_toml_str(&text, &origin).map_err(|e| RunSetupError::Vehicle {
-        file: scenario_file,
-        message: e.to_string(),
+    // The merged text is only an intermediate: its errors are moved to the
+    // place the offending key was written.
+    VehicleParams::from_toml_str(&text, "").map_err(|e| {
+        let key = e.key.clone().unwrap_or_default();
+        match &from_file {
+            Some((name, lines)) if !has_path(&overrides, &key) && lines.has(&key) => ParamsError {
+                origin: name.clone(),
+                line: lines.line(&key),
+                ..e
+            },
+            _ if key.is_empty() => ParamsError {
+                origin: scenario_file.clone(),
+                line: scenario.lines.line("vehicle"),
+                ..e
+            },
+            _ => in_scenario(&format!("vehicle.{key}"), e.kind),
+        }
+        .into()
     })
 }
 
@@ -204,11 +296,7 @@ pub fn vehicle_params(scenario: &Scenario) -> Result<VehicleParams, RunSetupErro
 /// with the square of the acceleration ratio; three corrections from ISO
 /// class C. Returns the level and the RMS the last pilot run measured at it.
 pub fn calibrate_road(scenario: &Scenario, target: f64) -> Result<(f64, f64), RunSetupError> {
-    let file = scenario
-        .source
-        .as_ref()
-        .map(|p| p.display().to_string())
-        .unwrap_or_else(|| "<scenario>".to_string());
+    let file = scenario.label();
     let invalid = |expected: &str, found: String| {
         RunSetupError::Scenario(ScenarioError::Invalid {
             file: file.clone(),
@@ -294,16 +382,34 @@ pub fn simulation_from_scenario(
             }) => {
                 let key = format!("sensors.{name}");
                 RunSetupError::Scenario(ScenarioError::Invalid {
-                    file: scenario
-                        .source
-                        .as_ref()
-                        .map_or_else(|| "<scenario>".to_string(), |p| p.display().to_string()),
+                    file: scenario.label(),
                     line: scenario.lines.line(&key),
                     key,
                     expected: format!(
                         "a sensor on a vehicle output{suggestion} (outputs: {available})"
                     ),
                     found: format!("`{name}`"),
+                })
+            }
+            // And for a trace column that is no signal.
+            SimError::Setup(SetupError::MissingSignal {
+                part,
+                name,
+                available,
+                ..
+            }) if part == "trace" && scenario.output.columns.contains(&name) => {
+                let names: Vec<String> = available.split(", ").map(str::to_string).collect();
+                let hint = bondsim_sim::error::did_you_mean(&name, &names)
+                    .map(|m| format!("; did you mean `{m}`?"))
+                    .unwrap_or_default();
+                RunSetupError::Scenario(ScenarioError::Invalid {
+                    file: scenario.label(),
+                    line: scenario.lines.line("output.columns"),
+                    key: "output.columns".into(),
+                    expected: format!(
+                        "names of signals: a vehicle output or input, a driver signal, or measured_<output>{hint} (signals: {available})"
+                    ),
+                    found: format!("`{}`", bondsim_engine::source::short(&name)),
                 })
             }
             e => RunSetupError::Sim(e),
