@@ -62,7 +62,8 @@ use bondsim_sim::sensor::SensorConfig;
 
 use crate::closed_loop::{STANDARD_COLUMNS, standard_output};
 use crate::controller::{
-    BrakeYaw, BrakeYawParams, NeutralSteer, Skyhook, SkyhookParams, SteerYaw, SteerYawParams,
+    BrakeYaw, BrakeYawParams, NeutralSteer, ReferenceSpeed, Skyhook, SkyhookParams, SteerYaw,
+    SteerYawParams,
 };
 use crate::driver::{DEFAULT_STEP_TRANSITION, SteerProfile};
 use crate::geometry::VehicleGeometry;
@@ -542,12 +543,20 @@ struct Ctx<'a> {
 
 impl Ctx<'_> {
     fn invalid(&self, key: &str, expected: &str, found: impl ToString) -> ScenarioError {
+        let mut found = found.to_string();
+        // A number written out in full (5e-324 is 327 characters) is shown
+        // in exponent form.
+        if found.len() > 24
+            && let Ok(v) = found.parse::<f64>()
+        {
+            found = ranges::num(v);
+        }
         ScenarioError::Invalid {
             file: self.file.to_string(),
             line: self.lines.line(key),
             key: key.to_string(),
             expected: expected.to_string(),
-            found: found.to_string(),
+            found,
         }
     }
 
@@ -679,7 +688,156 @@ impl Scenario {
         if integer_ratio(iv, tick).is_none() {
             return Err(cx.invalid("output.interval", "a whole multiple of the tick", iv));
         }
+        self.check_possible(&cx)
+    }
+
+    /// Every numeric key the run uses (or the file writes) with its value,
+    /// by dotted key: what the plausible ranges
+    /// ([`ranges::RANGES`]) are checked on.
+    pub fn numeric_values(&self) -> Vec<(String, f64)> {
+        let mut v: Vec<(String, f64)> = Vec::new();
+        let mut push = |k: &str, x: f64| v.push((k.to_string(), x));
+        let s = &self.sim;
+        let written = |k: &str| self.lines.has(k);
+        push("sim.duration", s.duration);
+        push("sim.step", s.step);
+        if let Some(t) = s.tick {
+            push("sim.tick", t);
+        }
+        let adaptive = s.integrator != IntegratorKind::Rk4;
+        if adaptive || written("sim.rtol") {
+            push("sim.rtol", s.rtol);
+        }
+        if adaptive || written("sim.atol") {
+            push("sim.atol", s.atol);
+        }
+        if let Some(m) = s.max_step {
+            push("sim.max_step", m);
+        }
+        push("sim.max_steps", s.max_steps as f64);
+        push("initial.speed", self.initial.speed);
+        let st = &self.driver.steer;
+        for (k, x) in [
+            ("amplitude_deg", st.amplitude_deg),
+            ("start", st.start),
+            ("duration", st.duration),
+            ("transition", st.transition),
+            ("frequency", st.frequency),
+        ] {
+            if let Some(x) = x {
+                push(&format!("driver.steer.{k}"), x);
+            }
+        }
+        let r = &self.road;
+        for (k, x) in [
+            ("gd0", r.gd0),
+            ("rms_velocity", r.rms_velocity),
+            ("rms_cg_acceleration", r.rms_cg_acceleration),
+            ("waviness", r.waviness),
+            ("n_min", r.n_min),
+            ("n_max", r.n_max),
+            ("components", r.components.map(|c| c as f64)),
+            ("correlation", r.correlation),
+            ("grid_spacing", r.grid_spacing),
+        ] {
+            if let Some(x) = x {
+                push(&format!("road.{k}"), x);
+            }
+        }
+        let c = &self.control;
+        if c.suspension == SuspensionMode::Skyhook || written("control.skyhook") {
+            push("control.skyhook.damping", c.skyhook.damping);
+            push("control.skyhook.force_limit", c.skyhook.force_limit);
+            push("control.skyhook.period", c.skyhook.period);
+        }
+        if c.yaw == YawMode::Steer || written("control.steer") {
+            let p = &c.steer;
+            push("control.steer.kp", p.kp);
+            push("control.steer.ki", p.ki);
+            push("control.steer.current_limit", p.current_limit);
+            push("control.steer.period", p.period);
+            if let ReferenceSpeed::Fixed(u) = p.reference_speed {
+                push("control.steer.reference_speed", u);
+            }
+        }
+        if c.yaw == YawMode::Brake || written("control.brake") {
+            let p = &c.brake;
+            push("control.brake.kp", p.kp);
+            push("control.brake.ki", p.ki);
+            push("control.brake.current_limit", p.current_limit);
+            push("control.brake.slip_limit", p.slip_limit);
+            push("control.brake.deadband", p.deadband);
+            push("control.brake.period", p.period);
+            if let ReferenceSpeed::Fixed(u) = p.reference_speed {
+                push("control.brake.reference_speed", u);
+            }
+        }
+        for (name, cfg) in &self.sensors {
+            for (k, x) in [
+                ("sample_period", cfg.sample_period),
+                ("noise_std", cfg.noise_std),
+                ("bias", cfg.bias),
+                ("lag", cfg.lag),
+                ("delay", cfg.delay),
+                ("quantum", cfg.quantum),
+            ] {
+                push(&format!("sensors.{name}.{k}"), x);
+            }
+        }
+        push("output.interval", self.output.interval);
+        v
+    }
+
+    /// A value outside its possible range ([`ranges`]): an error.
+    fn check_possible(&self, cx: &Ctx) -> Result<(), ScenarioError> {
+        for (key, v) in self.numeric_values() {
+            // `inf` passed the parser's checks only where it means "no
+            // limit" (a force or current limit).
+            let Some(range) = ranges::range(&key).filter(|_| v != f64::INFINITY) else {
+                continue;
+            };
+            if let Some((lo, hi)) = range.possible_range().filter(|_| !range.possible(v)) {
+                return Err(cx.invalid(
+                    &key,
+                    &format!(
+                        "a value in the possible range {} of a road-vehicle run (plausible: {}, {}; see docs/scenario-format.md)",
+                        range.describe(lo, hi),
+                        range.describe(range.lo, range.hi),
+                        range.why
+                    ),
+                    ranges::num(v),
+                ));
+            }
+        }
         Ok(())
+    }
+
+    /// Every value outside its plausible range ([`ranges::RANGES`]), in
+    /// key order: accepted, but worth a warning with the run.
+    ///
+    /// ```
+    /// use bondsim_drive::scenario::Scenario;
+    /// let sc = Scenario::parse_str("[sim]\nduration = 1\n[initial]\nspeed = 100\n", "fast.toml")
+    ///     .unwrap();
+    /// let w = sc.warnings();
+    /// assert_eq!(w[0].key, "initial.speed");
+    /// assert!(w[0].to_string().starts_with("fast.toml:4: `initial.speed` = 100 m/s"));
+    /// ```
+    pub fn warnings(&self) -> Vec<ranges::ScenarioWarning> {
+        let file = self.label();
+        self.numeric_values()
+            .into_iter()
+            .filter_map(|(key, value)| {
+                let range = ranges::range(&key).filter(|_| value != f64::INFINITY)?;
+                (!range.plausible(value)).then(|| ranges::ScenarioWarning {
+                    file: file.clone(),
+                    line: self.lines.line(&key),
+                    key,
+                    value,
+                    range: *range,
+                })
+            })
+            .collect()
     }
 
     /// `output.columns` as written in a file: names of signals to add to the
@@ -1273,6 +1431,8 @@ fn plain_message(msg: &str) -> String {
         .replace("expected a map", "expected a table")
         .replace("expected a borrowed string", "expected a string")
 }
+
+pub mod ranges;
 
 #[cfg(test)]
 mod tests;

@@ -90,3 +90,27 @@ fn every_documented_example_parses() {
     }
     assert!(n >= 2, "{n} examples");
 }
+
+/// The `plausible` column of every table is the range the parser checks
+/// (`crates/drive/src/scenario/ranges.rs`), key by key.
+#[test]
+fn the_plausible_ranges_are_the_ones_checked() {
+    use bondsim_drive::scenario::ranges::RANGES;
+    let doc = doc();
+    let mut checked = 0;
+    for r in RANGES {
+        let key = r.key.replace("sensors.*.", "sensors.<output>.");
+        let row = doc
+            .lines()
+            .find(|l| l.starts_with(&format!("| `{key}` |")))
+            .unwrap_or_else(|| panic!("no row for `{key}`"));
+        let cell = row.split(" | ").nth(4).unwrap_or_default();
+        let mut want = r.describe(r.lo, r.hi);
+        if !r.possible {
+            want.push_str(" (warning only)");
+        }
+        assert_eq!(cell, want, "`{key}`: plausible column");
+        checked += 1;
+    }
+    assert!(checked >= 40, "{checked}");
+}

@@ -113,7 +113,10 @@ pub fn run(args: DemoArgs, out: &mut dyn Write) -> Result<(), CliError> {
                     bar.finish();
                     let trace = trace?;
                     let units = trace_units(sim.plant(), &trace);
-                    Ok((trace, units, run_warnings(&sim)))
+                    let mut warnings: Vec<String> =
+                        sc.warnings().iter().map(ToString::to_string).collect();
+                    warnings.extend(run_warnings(&sim));
+                    Ok((trace, units, warnings))
                 })
             })
             .collect();

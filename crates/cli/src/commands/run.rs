@@ -5,7 +5,8 @@
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
 
-use bondsim_drive::vehicle_plant::{RunSetupError, VehiclePlant, simulation_from_file};
+use bondsim_drive::scenario::Scenario;
+use bondsim_drive::vehicle_plant::{RunSetupError, VehiclePlant, simulation_from_scenario};
 use bondsim_sim::runner::{Progress, SimError, Simulation};
 use bondsim_sim::trace::Trace;
 use clap::Args;
@@ -92,7 +93,9 @@ pub fn run(args: RunArgs, out: &mut dyn Write) -> Result<(), CliError> {
         .scenario
         .file_stem()
         .map_or_else(|| label.clone(), |s| s.to_string_lossy().into_owned());
-    let mut sim = simulation_from_file(&args.scenario).map_err(RunError::from)?;
+    let scenario =
+        Scenario::from_file(&args.scenario).map_err(|e| RunError::from(RunSetupError::from(e)))?;
+    let mut sim = simulation_from_scenario(&scenario).map_err(RunError::from)?;
     let dir = args
         .out
         .clone()
@@ -144,9 +147,19 @@ pub fn run(args: RunArgs, out: &mut dyn Write) -> Result<(), CliError> {
         0.5 * end
     };
     let mut summary = Summary::from_trace(&stem, &trace, from);
-    summary.warnings = run_warnings(&sim);
+    // Values outside their plausible range (each names the file and
+    // line), then what the run met.
+    summary.warnings = scenario
+        .warnings()
+        .iter()
+        .map(ToString::to_string)
+        .collect();
     for w in &summary.warnings {
+        eprintln!("warning: {w}");
+    }
+    for w in run_warnings(&sim) {
         eprintln!("warning: {label}: {w}");
+        summary.warnings.push(w);
     }
     let rows = std::slice::from_ref(&summary);
     write_summaries(&mut folder, &format!("bondsim run: {label}"), from, rows)?;
@@ -182,7 +195,8 @@ fn draw_figures<'a>(
 }
 
 /// The warnings of a finished run: vehicle parameters outside their
-/// plausible range, then the conditions its validity monitor counted.
+/// plausible range, then the conditions its validity monitor counted (the
+/// scenario's own values outside their range: [`Scenario::warnings`]).
 pub fn run_warnings(sim: &Simulation<VehiclePlant>) -> Vec<String> {
     let mut out: Vec<String> = sim
         .plant()
