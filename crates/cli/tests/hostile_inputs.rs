@@ -102,3 +102,96 @@ fn scenario_values_out_of_range_warn_or_are_refused() {
     );
     assert!(!tmp.0.join("absurd").exists());
 }
+
+/// Files that are not regular text files (a device that never ends, a
+/// folder) given wherever a command reads a file: each is refused at once
+/// with a message naming it. Before, `test`, `sweep` (its file and its
+/// base scenario), `simulate --run` and `fmu export` (model and library)
+/// read `/dev/zero` until memory ran out.
+#[cfg(unix)]
+#[test]
+fn devices_and_folders_are_refused_wherever_a_file_is_read() {
+    let tmp = Tmp::new("devices");
+    let zero = tmp.arg("zero.toml");
+    std::os::unix::fs::symlink("/dev/zero", &zero).unwrap();
+    let folder = tmp.arg("folder.toml");
+    std::fs::create_dir_all(&folder).unwrap();
+    let rlc = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../examples/rlc.toml")
+        .display()
+        .to_string();
+    let sweep_on = |scenario: &str| {
+        tmp.file(
+            "sweep.toml",
+            &format!(
+                "[sweep]\nscenario = \"{scenario}\"\nmetrics = [\"final_speed\"]\n[[sweep.axis]]\nkey = \"initial.speed\"\nvalues = [10.0]\n"
+            ),
+        )
+    };
+    for bad in [&zero, &folder] {
+        let out = tmp.arg("out");
+        let sweep = sweep_on(bad);
+        let cases: Vec<Vec<&str>> = vec![
+            vec!["run", bad, "--out", &out],
+            vec!["test", bad, "--out", &out],
+            vec!["sweep", bad, "--out", &out],
+            vec!["sweep", &sweep, "--out", &out],
+            vec!["simulate", &rlc, "--run", bad, "--out", &out],
+            vec!["simulate", bad, "--out", &out],
+            vec!["model", "info", bad],
+            vec!["fmu", "export", bad, "--out", &out],
+            vec!["fmu", "export", &rlc, "--library", bad, "--out", &out],
+        ];
+        for args in cases {
+            // Under a memory cap: a read of /dev/zero fails within it
+            // instead of taking the machine's memory.
+            let o = Command::new("sh")
+                .arg("-c")
+                .arg("ulimit -v 4000000 && exec \"$0\" \"$@\"")
+                .arg(env!("CARGO_BIN_EXE_bondsim"))
+                .args(&args)
+                .output()
+                .unwrap();
+            let e = stderr(&o);
+            assert_eq!(o.status.code(), Some(1), "{args:?}: {e}");
+            let name = std::path::Path::new(bad)
+                .file_name()
+                .unwrap()
+                .to_str()
+                .unwrap();
+            assert!(
+                e.contains(name) && e.contains("not a regular file"),
+                "{args:?}: {e}"
+            );
+            assert!(!e.contains("out of memory"), "{args:?}: {e}");
+        }
+    }
+}
+
+/// A huge or tiny number in a message is in exponent form: before,
+/// `--duration 1e300` printed 301 digits and `--step 1e-300` 302.
+#[test]
+fn huge_and_tiny_numbers_in_messages_are_short() {
+    let rlc = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../examples/rlc.toml")
+        .display()
+        .to_string();
+    let tmp = Tmp::new("numbers");
+    for (flags, found) in [
+        (vec!["--duration", "1e300"], "found 1e300"),
+        (
+            vec!["--duration", "1", "--integrator", "rk4", "--step", "1e-300"],
+            "found 1e-300",
+        ),
+    ] {
+        let mut args = vec!["simulate", rlc.as_str(), "--out"];
+        let out = tmp.arg("out");
+        args.push(&out);
+        args.extend(flags);
+        let o = bondsim(&args);
+        assert_eq!(o.status.code(), Some(1));
+        let e = stderr(&o);
+        assert!(e.trim_end().ends_with(found), "{e}");
+        assert!(e.len() < 300, "{e}");
+    }
+}

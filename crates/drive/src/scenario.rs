@@ -60,7 +60,7 @@ use bondsim_sim::error::{ParamError, integer_ratio};
 use bondsim_sim::runner::{SensorSuite, SimConfig, check_size};
 use bondsim_sim::sensor::SensorConfig;
 
-use crate::closed_loop::{STANDARD_COLUMNS, standard_output};
+use crate::closed_loop::standard_output;
 use crate::controller::{
     BrakeYaw, BrakeYawParams, NeutralSteer, ReferenceSpeed, Skyhook, SkyhookParams, SteerYaw,
     SteerYawParams,
@@ -840,33 +840,13 @@ impl Scenario {
             .collect()
     }
 
-    /// `output.columns` as written in a file: names of signals to add to the
-    /// standard columns, each once, none a standard column (those are always
-    /// written).
+    /// `output.columns` as written in a file: names of signals (checked
+    /// against the plant when the run is set up). A standard column or a
+    /// name given twice names the same signal and is written once; an empty
+    /// name is an error.
     fn check_columns(&self, cx: &Ctx) -> Result<(), ScenarioError> {
-        let columns = &self.output.columns;
-        for (i, c) in columns.iter().enumerate() {
-            let shown = format!("`{}`", bondsim_engine::source::short(c));
-            if c.trim().is_empty() {
-                return Err(cx.invalid("output.columns", "signal names", "an empty name"));
-            }
-            if STANDARD_COLUMNS.contains(&c.as_str()) {
-                return Err(cx.invalid(
-                    "output.columns",
-                    &format!(
-                        "extra columns only; {shown} is a standard column, always in the trace (the standard columns: {})",
-                        STANDARD_COLUMNS.join(", ")
-                    ),
-                    shown.clone(),
-                ));
-            }
-            if columns[..i].contains(c) {
-                return Err(cx.invalid(
-                    "output.columns",
-                    "each column once",
-                    format!("{shown} twice"),
-                ));
-            }
+        if self.output.columns.iter().any(|c| c.trim().is_empty()) {
+            return Err(cx.invalid("output.columns", "signal names", "an empty name"));
         }
         Ok(())
     }

@@ -2,7 +2,7 @@
 //! overrides reported against a re-serialised overlay (`[vehicle]:2` for a
 //! key on line 11) and repeating themselves, `[vehicle.tyres]` offered keys
 //! without `file`, `Scenario::build` naming `<scenario>`, an empty file, and
-//! names the user gives that collide with the standard trace columns.
+//! trace columns that name nothing.
 
 use std::path::PathBuf;
 
@@ -152,25 +152,31 @@ fn an_empty_scenario_says_what_a_scenario_needs() {
 }
 
 #[test]
-fn trace_columns_that_collide_or_do_not_exist_are_errors() {
-    for (columns, found) in [
-        ("[\"t\"]", "`t`"),
-        ("[\"u\"]", "`u`"),
-        ("[\"az\", \"az\"]", "`az` twice"),
-        ("[\"\"]", "an empty name"),
-    ] {
-        let text = format!("{HEAD}[output]\ncolumns = {columns}\n");
-        let e = Scenario::parse_str(&text, "c.toml").unwrap_err();
-        assert_eq!(e.key(), Some("output.columns"), "{e}");
-        let msg = e.to_string();
-        assert!(msg.starts_with("c.toml:7: "), "{msg}");
-        assert!(msg.contains(&format!("found {found}")), "{msg}");
-    }
+fn trace_columns_that_are_empty_or_no_signal_are_errors() {
+    let text = format!("{HEAD}[output]\ncolumns = [\"az\", \"\"]\n");
+    let e = Scenario::parse_str(&text, "c.toml").unwrap_err();
+    assert_eq!(e.key(), Some("output.columns"), "{e}");
+    assert!(e.to_string().starts_with("c.toml:7: "), "{e}");
+    assert!(e.to_string().contains("found an empty name"), "{e}");
     // A name that is no signal: found when the run is set up, with the
-    // file, the line and a suggestion.
+    // file, the line and a suggestion (before: no file, no line).
     let text = format!("{HEAD}[output]\ncolumns = [\"wheel_sped_fl\"]\n");
     let sc = Scenario::parse_str(&text, "c.toml").unwrap();
     let e = simulation_from_scenario(&sc).err().unwrap().to_string();
     assert!(e.starts_with("c.toml:7: `output.columns`"), "{e}");
     assert!(e.contains("did you mean `wheel_speed_fl`?"), "{e}");
+    assert!(e.contains("found `wheel_sped_fl`"), "{e}");
+    // A standard column (`t`, `ay`) or a repeated name is the same signal,
+    // written once.
+    let text = format!("{HEAD}[output]\ncolumns = [\"t\", \"ay\", \"az\", \"az\"]\n");
+    let sc = Scenario::parse_str(&text, "c.toml").unwrap();
+    let sim = simulation_from_scenario(&sc).unwrap();
+    let names = sim.column_names();
+    for c in ["t", "ay", "az"] {
+        assert_eq!(
+            names.iter().filter(|n| *n == c).count(),
+            1,
+            "{c}: {names:?}"
+        );
+    }
 }

@@ -138,10 +138,7 @@ pub fn export(
         });
     }
     let xml = describe(source, options)?;
-    let lib = std::fs::read(library).map_err(|source| FmuError::Io {
-        path: library.display().to_string(),
-        source,
-    })?;
+    let lib = read_library(library)?;
     let arch = |e: &dyn std::fmt::Display| FmuError::Archive {
         path: out.display().to_string(),
         message: e.to_string(),
@@ -192,4 +189,36 @@ pub fn export(
     zip.write_all(readme.as_bytes()).map_err(|e| arch(&e))?;
     zip.finish().map_err(|e| arch(&e))?;
     Ok(())
+}
+
+/// The shared library's bytes: a regular file (not `/dev/zero`, not a
+/// folder) of at most 1 GiB.
+fn read_library(library: &Path) -> Result<Vec<u8>, FmuError> {
+    use std::io::Read;
+    const MAX: u64 = 1 << 30;
+    let io = |source: std::io::Error| FmuError::Io {
+        path: library.display().to_string(),
+        source,
+    };
+    let meta = std::fs::metadata(library).map_err(io)?;
+    if !meta.is_file() {
+        let what = if meta.is_dir() {
+            "a directory"
+        } else {
+            "a device, FIFO or socket"
+        };
+        return Err(io(std::io::Error::other(format!(
+            "not a regular file ({what}); expected the bondsim FMU shared library"
+        ))));
+    }
+    let mut bytes = Vec::new();
+    std::fs::File::open(library)
+        .and_then(|f| f.take(MAX + 1).read_to_end(&mut bytes))
+        .map_err(io)?;
+    if bytes.len() as u64 > MAX {
+        return Err(io(std::io::Error::other(format!(
+            "more than {MAX} bytes; expected the bondsim FMU shared library"
+        ))));
+    }
+    Ok(bytes)
 }

@@ -136,10 +136,13 @@ impl Compiled {
 impl ModelSource {
     /// A model file, read and checked (it must compile).
     pub fn model_file(path: &Path) -> Result<Self, FmuError> {
-        let text = std::fs::read_to_string(path).map_err(|source| FmuError::Io {
-            path: path.display().to_string(),
-            source,
-        })?;
+        // A regular file of at most 64 MiB (not `/dev/zero`, not a folder).
+        let text =
+            bondsim_engine::source::read_text(path, bondsim_engine::source::DEFAULT_MAX_BYTES)
+                .map_err(|e| FmuError::Io {
+                    path: path.display().to_string(),
+                    source: std::io::Error::other(e.reason()),
+                })?;
         Self::model_text(text, &path.display().to_string())
     }
 

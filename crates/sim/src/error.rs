@@ -29,7 +29,7 @@ impl ParamError {
         Self {
             key: key.into(),
             expected,
-            found: found.to_string(),
+            found: short_number(found.to_string()),
         }
     }
 
@@ -48,8 +48,38 @@ impl From<bondsim_ode::SettingError> for ParamError {
         Self {
             key: e.key.to_string(),
             expected: e.expected,
-            found: e.found,
+            found: short_number(e.found),
         }
+    }
+}
+
+/// A number written out in full (`1e300` is 301 digits, `5e-324` 327
+/// characters) in exponent form with 7 significant digits; anything else
+/// unchanged.
+///
+/// ```
+/// use bondsim_sim::error::short_number;
+/// assert_eq!(short_number(1e300.to_string()), "1e300");
+/// assert_eq!(short_number(1e-300.to_string()), "1e-300");
+/// assert_eq!(short_number("0.5".into()), "0.5");
+/// assert_eq!(short_number("`voltage`".into()), "`voltage`");
+/// ```
+pub fn short_number(found: String) -> String {
+    if found.len() <= 24 {
+        return found;
+    }
+    match found.parse::<f64>() {
+        Ok(v) if v.is_finite() => {
+            let e = format!("{v:.6e}");
+            match e.split_once('e') {
+                Some((m, x)) => {
+                    let m = m.trim_end_matches('0').trim_end_matches('.');
+                    format!("{m}e{x}")
+                }
+                None => e,
+            }
+        }
+        _ => found,
     }
 }
 

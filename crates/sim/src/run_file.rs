@@ -182,10 +182,13 @@ impl RunSpec {
     /// Reads a run file.
     pub fn from_file(path: &Path) -> Result<Self, RunFileError> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| RunFileError::Io {
-            file: file.clone(),
-            message: e.to_string(),
-        })?;
+        // A regular file of at most 64 MiB (not `/dev/zero`, not a folder).
+        let text =
+            bondsim_engine::source::read_text(path, bondsim_engine::source::DEFAULT_MAX_BYTES)
+                .map_err(|e| RunFileError::Io {
+                    file: file.clone(),
+                    message: e.reason(),
+                })?;
         let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
         Self::parse_str(&text, &file, &dir)
     }

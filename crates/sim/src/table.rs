@@ -112,10 +112,13 @@ impl Table {
         value_column: &str,
     ) -> Result<Self, TableError> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| TableError::Io {
-            file: file.clone(),
-            message: e.to_string(),
-        })?;
+        // A regular file of at most 64 MiB (not `/dev/zero`, not a folder).
+        let text =
+            bondsim_engine::source::read_text(path, bondsim_engine::source::DEFAULT_MAX_BYTES)
+                .map_err(|e| TableError::Io {
+                    file: file.clone(),
+                    message: e.reason(),
+                })?;
         Self::from_csv_str(&text, &file, time_column, value_column)
     }
 

@@ -37,7 +37,11 @@ pub struct BaseScenario {
 }
 
 fn sha256_file(path: &Path) -> Result<(Vec<u8>, String), SweepError> {
-    let bytes = std::fs::read(path).map_err(|e| SweepError::io(path, "cannot read", e))?;
+    // The scenario and vehicle files are TOML text: a regular file of at
+    // most 64 MiB (not `/dev/zero`, not a folder).
+    let bytes = bondsim_engine::source::read_text(path, bondsim_engine::source::DEFAULT_MAX_BYTES)
+        .map_err(|e| SweepError::io(path, "cannot read", std::io::Error::other(e.reason())))?
+        .into_bytes();
     let h = hex(&Sha256::digest(&bytes));
     Ok((bytes, h))
 }

@@ -239,8 +239,12 @@ fn valid_key(key: &str) -> bool {
 impl SweepSpec {
     /// Reads and parses a sweep file.
     pub fn from_file(path: &Path) -> Result<Self, SweepError> {
+        // A regular file of at most 64 MiB (not `/dev/zero`, not a folder).
         let text =
-            std::fs::read_to_string(path).map_err(|e| SweepError::io(path, "cannot read", e))?;
+            bondsim_engine::source::read_text(path, bondsim_engine::source::DEFAULT_MAX_BYTES)
+                .map_err(|e| {
+                    SweepError::io(path, "cannot read", std::io::Error::other(e.reason()))
+                })?;
         Self::parse_str(&text, path)
     }
 

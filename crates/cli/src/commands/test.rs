@@ -95,10 +95,13 @@ pub fn run(args: TestArgs, out: &mut dyn std::io::Write) -> Result<(), CliError>
 fn run_inner(args: TestArgs, out: &mut dyn std::io::Write) -> Result<(), TestError> {
     let (name, mut vehicle, mut controls) = if args.procedure.ends_with(".toml") {
         let file = Path::new(&args.procedure);
-        let text = std::fs::read_to_string(file).map_err(|e| TestError::File {
-            file: args.procedure.clone(),
-            message: format!("cannot read the test file: {e}"),
-        })?;
+        // A regular file of at most 64 MiB (not `/dev/zero`, not a folder).
+        let text =
+            bondsim_engine::source::read_text(file, bondsim_engine::source::DEFAULT_MAX_BYTES)
+                .map_err(|e| TestError::File {
+                    file: args.procedure.clone(),
+                    message: format!("cannot read the test file: {}", e.reason()),
+                })?;
         let tf: TestFile = toml::from_str(&text).map_err(|e| TestError::File {
             file: args.procedure.clone(),
             message: e.to_string().trim().to_string(),
