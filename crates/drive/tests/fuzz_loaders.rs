@@ -7,7 +7,8 @@
 //! `inf`, `-1e308`, `5e-324`, `0`, a 10 000-character string, a deep
 //! array), a key renamed, a table header doubled. The property: the loader
 //! never panics, and whatever it says is bounded (< 8 kB) and names the
-//! file. A scenario that loads is also built against the test car.
+//! file. A scenario that loads is also built against the test car, and its
+//! `[vehicle]` overrides are applied.
 //!
 //! Default: 10 000 cases (4 000 scenario, 3 000 vehicle, 3 000 model), a
 //! few seconds in a debug build. `BONDSIM_FUZZ_CASES=N` runs N per loader
@@ -18,6 +19,7 @@ use std::path::Path;
 
 use bondsim_drive::scenario::Scenario;
 use bondsim_drive::test_plant::TestCar;
+use bondsim_drive::vehicle_plant::vehicle_params;
 use bondsim_vehicle::params::VehicleParams;
 
 /// SplitMix64: a seeded, portable generator (no dependency needed).
@@ -164,17 +166,53 @@ fn fuzz(
     (ok, err)
 }
 
+/// A scenario seed with `[vehicle]` overrides in several sections.
+const VEHICLE_OVERRIDES: &str = r#"[sim]
+duration = 1.0
+step = 0.001
+
+[initial]
+speed = 15.0
+
+[driver.steer]
+kind = "step"
+amplitude_deg = 30.0
+start = 0.2
+
+[vehicle.body]
+mass = 1500.0
+cg_height = 0.55
+
+[vehicle.wheel]
+radius = 0.31
+tyre_stiffness = 2.2e5
+
+[vehicle.tyre]
+model = "pacejka"
+road_friction = 0.9
+
+[vehicle.tyre.pacejka]
+lat_shape = 1.3
+
+[vehicle.brake]
+pad_friction = 0.4
+"#;
+
 #[test]
 fn scenario_files() {
-    let seeds = seeds(&[
+    let mut seeds = seeds(&[
         "scenarios/uncontrolled.toml",
         "scenarios/steer_control.toml",
         "scenarios/brake_control.toml",
     ]);
+    // The shipped scenarios have no `[vehicle]` overrides: one that does,
+    // so the overlay and its messages are fuzzed too.
+    seeds.push(VEHICLE_OVERRIDES.to_string());
     let geometry = TestCar::default().geometry();
     let (ok, err) = fuzz("scenario", &seeds, cases(4000), 1, |text| {
         let sc = Scenario::parse_str(text, "fuzz.toml").map_err(|e| e.to_string())?;
-        sc.build(&geometry).map(|_| ()).map_err(|e| e.to_string())
+        sc.build(&geometry).map_err(|e| e.to_string())?;
+        vehicle_params(&sc).map(|_| ()).map_err(|e| e.to_string())
     });
     assert!(ok > 0 && err > 0, "the mutations both keep and break files");
 }
