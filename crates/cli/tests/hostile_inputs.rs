@@ -195,3 +195,32 @@ fn huge_and_tiny_numbers_in_messages_are_short() {
         assert!(e.len() < 300, "{e}");
     }
 }
+
+/// A syntax error on a line of megabytes is quoted cut short: before, the
+/// sweep and test files' messages repeated a 200 000-character line.
+#[test]
+fn a_huge_line_in_an_error_is_cut_short() {
+    let tmp = Tmp::new("huge");
+    let deep = format!("{}{}", "[".repeat(100_000), "]".repeat(100_000));
+    let sweep = tmp.file(
+        "sweep.toml",
+        &format!("[sweep]\nscenario = \"s.toml\"\nmetrics = [\"final_speed\"]\nx = {deep}\n"),
+    );
+    let test = tmp.file("test.toml", &format!("[test]\nprocedure = {deep}\n"));
+    let scenario = tmp.file(
+        "scenario.toml",
+        &format!("[sim]\nduration = 1\n[initial]\nspeed = 1\n[vehicle.body]\nmass = {deep}\n"),
+    );
+    let out = tmp.arg("out");
+    for args in [
+        vec!["sweep", sweep.as_str(), "--out", &out],
+        vec!["test", test.as_str(), "--out", &out],
+        vec!["run", scenario.as_str(), "--out", &out],
+    ] {
+        let o = bondsim(&args);
+        assert_eq!(o.status.code(), Some(1), "{args:?}");
+        let e = stderr(&o);
+        assert!(e.len() < 8192, "{args:?}: {} bytes of message", e.len());
+        assert!(e.contains("characters in all"), "{args:?}: {e}");
+    }
+}

@@ -253,8 +253,16 @@ impl SweepSpec {
     pub fn parse_str(text: &str, path: &Path) -> Result<Self, SweepError> {
         let file = path.display().to_string();
         let raw: RawFile = toml::from_str(text).map_err(|e| SweepError::Parse {
+            // Each line of the parser's message cut to a readable length: it
+            // quotes the offending line, which may be megabytes long.
             file: file.clone(),
-            message: e.to_string().trim_end().to_string(),
+            message: e
+                .to_string()
+                .trim_end()
+                .lines()
+                .map(|l| bondsim_engine::source::short(l).into_owned())
+                .collect::<Vec<_>>()
+                .join("\n"),
         })?;
         let cx = Cx { file: &file, text };
         let s = raw.sweep;

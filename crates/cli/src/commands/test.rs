@@ -104,7 +104,15 @@ fn run_inner(args: TestArgs, out: &mut dyn std::io::Write) -> Result<(), TestErr
                 })?;
         let tf: TestFile = toml::from_str(&text).map_err(|e| TestError::File {
             file: args.procedure.clone(),
-            message: e.to_string().trim().to_string(),
+            // Each line cut to a readable length: the parser quotes the
+            // offending line, which may be megabytes long.
+            message: e
+                .to_string()
+                .trim()
+                .lines()
+                .map(|l| bondsim_engine::source::short(l).into_owned())
+                .collect::<Vec<_>>()
+                .join("\n"),
         })?;
         let dir = file.parent().unwrap_or(Path::new("."));
         (
