@@ -5,64 +5,10 @@
 //! JSON), `model linearize` gives the hand-written A, and a nonlinear loop
 //! is still refused naming the culprits.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
+use common::{bondsim, col, example, read_trace, scratch_in, stderr, stdout};
 
 use serde_json::Value;
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-fn example(name: &str) -> String {
-    root().join("examples").join(name).display().to_string()
-}
-
-fn bondsim(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_bondsim"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
-/// A fresh, empty folder under the target directory.
-fn scratch(name: &str) -> PathBuf {
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("loop_{name}"));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
-}
-
-/// The trace CSV as (header, rows).
-fn read_trace(dir: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
-    let text = std::fs::read_to_string(dir.join("trace.csv")).unwrap();
-    let mut lines = text.lines();
-    let header: Vec<String> = lines
-        .next()
-        .unwrap()
-        .split(',')
-        .map(str::to_string)
-        .collect();
-    let rows = lines
-        .map(|l| l.split(',').map(|v| v.parse::<f64>().unwrap()).collect())
-        .collect();
-    (header, rows)
-}
-
-fn col(header: &[String], rows: &[Vec<f64>], name: &str) -> Vec<f64> {
-    let j = header
-        .iter()
-        .position(|h| h == name)
-        .unwrap_or_else(|| panic!("no column {name} in {header:?}"));
-    rows.iter().map(|r| r[j]).collect()
-}
 
 /// The example's values (examples/resistor_ladder.toml).
 const V: f64 = 12.0;
@@ -286,4 +232,9 @@ fn a_nonlinear_loop_is_refused_naming_the_culprits() {
         "{}",
         stderr(&o)
     );
+}
+
+/// A fresh, empty folder under the target directory.
+fn scratch(name: &str) -> std::path::PathBuf {
+    scratch_in("loop", name)
 }

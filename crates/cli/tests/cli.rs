@@ -1,15 +1,7 @@
 //! Runs the `bondsim` binary on the example models and on bad files.
 
-use std::path::PathBuf;
-use std::process::{Command, Output};
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-fn example(name: &str) -> String {
-    root().join("examples").join(name).display().to_string()
-}
+mod common;
+use common::{bondsim, example, root, stderr, stdout};
 
 fn bad(name: &str) -> String {
     root()
@@ -17,21 +9,6 @@ fn bad(name: &str) -> String {
         .join(name)
         .display()
         .to_string()
-}
-
-fn bondsim(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_bondsim"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8(o.stdout.clone()).unwrap()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8(o.stderr.clone()).unwrap()
 }
 
 #[test]

@@ -1,19 +1,10 @@
 //! `bondsim fmu export`: what it writes, and its errors (fmpy's checks of
 //! the FMUs are in interop.rs).
 
+mod common;
+use common::{bondsim, root};
+
 use std::path::PathBuf;
-use std::process::{Command, Output};
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-fn bondsim(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_bondsim"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
 
 fn tmp(name: &str) -> PathBuf {
     let dir = root().join("target/fmu-export-tests");

@@ -1,20 +1,12 @@
 //! The CLI as a newcomer with hostile inputs meets it (issue 11): values
 //! far outside their range, and what is recorded with a run that had some.
 
+mod common;
+use common::{bondsim, stderr};
+
 use std::path::PathBuf;
-use std::process::{Command, Output};
+use std::process::Command;
 use std::sync::atomic::{AtomicUsize, Ordering};
-
-fn bondsim(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_bondsim"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
 
 /// A fresh folder (removed at the end of the test).
 struct Tmp(PathBuf);

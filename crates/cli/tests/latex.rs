@@ -3,7 +3,9 @@
 //! PATH (Debian: `apt-get install texlive-latex-base`, about 80 packages;
 //! CI machines without it run the structural checks only, and say so).
 
-use std::path::PathBuf;
+mod common;
+use common::example;
+
 use std::process::Command;
 
 fn latex(args: &[&str]) -> String {
@@ -14,14 +16,6 @@ fn latex(args: &[&str]) -> String {
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     String::from_utf8(o.stdout).unwrap()
-}
-
-fn example(name: &str) -> String {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../examples")
-        .join(name)
-        .display()
-        .to_string()
 }
 
 /// Structural checks: one align* in an \allowdisplaybreaks group, balanced

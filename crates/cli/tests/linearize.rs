@@ -3,29 +3,12 @@
 //! `--out`, a Bode diagram against the DC motor's transfer function, the
 //! vehicle at 12.5 m/s, and the errors.
 
+mod common;
+use common::{bondsim, example, stderr};
+
 use std::path::PathBuf;
-use std::process::{Command, Output};
 
 use serde_json::Value;
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-fn example(name: &str) -> String {
-    root().join("examples").join(name).display().to_string()
-}
-
-fn bondsim(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_bondsim"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
 
 fn json(args: &[&str]) -> Value {
     let o = bondsim(args);

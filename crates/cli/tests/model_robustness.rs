@@ -2,20 +2,14 @@
 //! 65 536+ characters (the table printer's width argument overflowed), and
 //! a stdout closed before the output is written (`... | head -1`).
 
+mod common;
+use common::example;
+
 use std::io::Read;
-use std::path::PathBuf;
 use std::process::{Command, Stdio};
 
 fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_bondsim"))
-}
-
-fn example(name: &str) -> String {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../examples")
-        .join(name)
-        .display()
-        .to_string()
 }
 
 #[test]

@@ -3,32 +3,14 @@
 //! earlier run leaves none of its files, and `manifest.json` lists exactly
 //! the files in the folder. (`run` and `demo`: crates/cli/tests/run_demo.rs.)
 
+mod common;
+use common::{bondsim, root, stderr};
+
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-fn bondsim(args: &[&str]) -> Output {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_bondsim"));
-    for v in [
-        "SLURM_ARRAY_TASK_ID",
-        "SLURM_ARRAY_TASK_COUNT",
-        "JOB_COMPLETION_INDEX",
-        "BONDSIM_SHARD_COUNT",
-    ] {
-        c.env_remove(v);
-    }
-    c.args(args).output().expect("the binary runs")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
 
 fn ok(o: &Output) {
     assert!(

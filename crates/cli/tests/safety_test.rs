@@ -1,23 +1,10 @@
 //! `bondsim test`: a procedure end to end, and every kind of bad input
 //! giving a message and exit status 1, never a panic.
 
+mod common;
+use common::{bondsim, root, stderr};
+
 use std::path::PathBuf;
-use std::process::{Command, Output};
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-fn bondsim(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_bondsim"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8(o.stderr.clone()).unwrap()
-}
 
 fn tmp(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("bondsim-test-{}-{name}", std::process::id()));

@@ -1,62 +1,11 @@
 //! `bondsim simulate` on the example models, checked against closed forms,
 //! and its errors.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
+use common::{bondsim, col, example, read_trace, scratch_in, stderr, stdout};
 
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-fn example(name: &str) -> String {
-    root().join("examples").join(name).display().to_string()
-}
-
-fn bondsim(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_bondsim"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
-/// A fresh, empty folder under the target directory.
-fn scratch(name: &str) -> PathBuf {
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("simulate_{name}"));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
-}
-
-/// The trace CSV as (header, rows).
-fn read_trace(dir: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
-    let text = std::fs::read_to_string(dir.join("trace.csv")).unwrap();
-    let mut lines = text.lines();
-    let header: Vec<String> = lines
-        .next()
-        .unwrap()
-        .split(',')
-        .map(str::to_string)
-        .collect();
-    let rows = lines
-        .map(|l| l.split(',').map(|v| v.parse::<f64>().unwrap()).collect())
-        .collect();
-    (header, rows)
-}
-
-fn col(header: &[String], rows: &[Vec<f64>], name: &str) -> Vec<f64> {
-    let j = header
-        .iter()
-        .position(|h| h == name)
-        .unwrap_or_else(|| panic!("no column {name} in {header:?}"));
-    rows.iter().map(|r| r[j]).collect()
-}
+use std::path::PathBuf;
+use std::process::Output;
 
 fn simulate(name: &str, extra: &[&str]) -> (PathBuf, Output) {
     let dir = scratch(name);
@@ -473,4 +422,9 @@ fn a_non_empty_output_folder_needs_force() {
         "--force",
     ]);
     assert!(forced.status.success(), "{}", stderr(&forced));
+}
+
+/// A fresh, empty folder under the target directory.
+fn scratch(name: &str) -> std::path::PathBuf {
+    scratch_in("simulate", name)
 }
