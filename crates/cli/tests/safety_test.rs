@@ -131,3 +131,50 @@ fn bad_input_is_a_message() {
     assert!(!stderr(&o).contains("panicked"));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_scenario_on_the_iso3888_1_course_reports_the_cones_struck() {
+    let out = tmp("course-run");
+    let file = root().join("scenarios/iso3888_1.toml");
+    let o = bondsim(&[
+        "run",
+        file.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = common::stdout(&o);
+    assert!(
+        text.contains("course iso3888-1: 0 of 44 cones struck; entered at"),
+        "{text}"
+    );
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("manifest.json")).unwrap()).unwrap();
+    let c = &m["course"];
+    assert_eq!(c["course"], "iso3888-1");
+    assert_eq!(c["cones_struck"], 0);
+    assert_eq!(c["clean"], true);
+    let e = c["max_path_error_m"].as_f64().unwrap();
+    assert!(e > 0.0 && e < 0.3, "{e}");
+    // The same course for a 1.2 m vehicle: the lanes are too narrow for
+    // this car, an error naming the key, exit status 1.
+    let narrow = out.with_extension("narrow.toml");
+    std::fs::write(
+        &narrow,
+        std::fs::read_to_string(&file)
+            .unwrap()
+            .replace("# vehicle_width = 1.79", "vehicle_width = 1.2"),
+    )
+    .unwrap();
+    let o = bondsim(&[
+        "run",
+        narrow.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--force",
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(stderr(&o).contains("driver.path.course"), "{}", stderr(&o));
+    let _ = std::fs::remove_file(&narrow);
+    let _ = std::fs::remove_dir_all(&out);
+}

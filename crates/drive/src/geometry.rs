@@ -14,6 +14,10 @@ pub struct VehicleGeometry {
     pub front_axle: f64,
     /// Distance from the centre of gravity to the rear axle `b` \[m\].
     pub rear_axle: f64,
+    /// Track width (front and rear alike) \[m\]: the distance between the
+    /// left and right wheels' contact points. The ISO 3888 courses take the
+    /// vehicle width from it ([`crate::course::Footprint::from_geometry`]).
+    pub track: f64,
     /// Steering gear ratio `g` \[rad road wheel per rad hand wheel\]: the
     /// driver's road-wheel command is `g` times the hand-wheel angle.
     pub steering_ratio: f64,
@@ -29,6 +33,7 @@ impl VehicleGeometry {
     pub fn validate(&self) -> Result<(), ParamError> {
         positive("front_axle", self.front_axle)?;
         positive("rear_axle", self.rear_axle)?;
+        positive("track", self.track)?;
         positive("steering_ratio", self.steering_ratio)?;
         Ok(())
     }

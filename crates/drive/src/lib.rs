@@ -12,6 +12,7 @@
 //! | [`driver`] | hand-wheel angle profiles with analytic rates and breakpoints (ramp, step, sine, sine with dwell, constant rate, sweep, table) |
 //! | [`speed`] | the driver's feet: speed hold (PI on wheel torque), throttle release, friction brake pedal |
 //! | [`path`] | paths in the ground plane: points, straight, circle, lane changes |
+//! | [`course`] | the ISO 3888 courses: cone layouts from the vehicle width, the body's footprint, the driver's line through the cones, the cones struck |
 //! | [`path_follower`] | the closed-loop path-following steering law (single-point preview with curvature feed-forward) |
 //! | [`road`] | smooth and random (ISO 8608) roads as road velocities under each wheel |
 //! | [`controller`] | skyhook, yaw PI by steering and by braking, the neutral-steer reference |
@@ -79,6 +80,7 @@
 
 pub mod closed_loop;
 pub mod controller;
+pub mod course;
 pub mod driver;
 pub mod geometry;
 pub mod metrics;

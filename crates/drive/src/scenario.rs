@@ -65,6 +65,7 @@ use crate::controller::{
     BrakeYaw, BrakeYawParams, NeutralSteer, ReferenceSpeed, Skyhook, SkyhookParams, SteerYaw,
     SteerYawParams,
 };
+use crate::course::{Course as CourseKind, CoursePath, Footprint, Layout, course_path};
 use crate::driver::{DEFAULT_STEP_TRANSITION, SteerProfile};
 use crate::geometry::VehicleGeometry;
 use crate::path::{Path as Course, PathError};
@@ -237,7 +238,8 @@ pub struct SteerSection {
     pub rows: Option<Vec<(f64, f64)>>,
 }
 
-/// `\[driver.path\]`: closed-loop steering along a path.
+/// `\[driver.path\]`: closed-loop steering along a path: exactly one of
+/// `points`, `file` and `course`.
 #[derive(Debug, Clone, PartialEq, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PathSection {
@@ -246,6 +248,21 @@ pub struct PathSection {
     /// A CSV file of `x_m,y_m` rows (a header line first), relative to the
     /// scenario.
     pub file: Option<String>,
+    /// A standard course: `"iso3888-1"` (double lane change) or
+    /// `"iso3888-2"` (obstacle avoidance), laid out ahead of the car
+    /// ([`crate::course`]); the path is the driver's line through its cones.
+    pub course: Option<String>,
+    /// The vehicle width `b` the course's lanes are laid out for \[m\]
+    /// (course only). Default: the car's own width, track + 0.25 m
+    /// ([`crate::course::Footprint::from_geometry`]). A larger value widens
+    /// the lanes (an easier course), a smaller one narrows them until the
+    /// car cannot pass.
+    pub vehicle_width: Option<f64>,
+    /// Distance from the car's start (its cg) to the course's entry line
+    /// \[m\] (course only; >= 0). Default [`crate::course::LEAD_IN`] = 60
+    /// m: the straight run-up in which the speed hold and the path follower
+    /// settle; a short one starts the car unsettled at the cones.
+    pub entry: Option<f64>,
     /// `\[driver.path.follower\]`: the steering law's settings.
     #[serde(default)]
     pub follower: PathFollowerParams,
@@ -487,6 +504,19 @@ impl KeyLines {
     }
 }
 
+/// A scenario's standard course laid out for its vehicle
+/// ([`Scenario::course`]).
+#[derive(Debug, Clone)]
+pub struct CourseSetup {
+    /// The lanes and cones, in course coordinates (entry line at x = 0).
+    pub layout: Layout,
+    /// The car's body in the ground plane (the cones it strikes).
+    pub footprint: Footprint,
+    /// The driver's line, in the vehicle's start frame (course x + the
+    /// run-up `line.lead_in`).
+    pub line: CoursePath,
+}
+
 /// Everything [`crate::closed_loop::from_parts`] needs besides the
 /// plant and its initial state.
 pub struct ScenarioParts {
@@ -673,7 +703,7 @@ impl Scenario {
         };
         self.settings(&cx)?;
         self.steer_profile(&cx)?;
-        self.path(&cx)?;
+        self.path(&cx, None)?;
         if let Some(sp) = &self.driver.speed {
             sp.validate().map_err(|e| cx.param("driver.speed", e))?;
         }
@@ -726,6 +756,13 @@ impl Scenario {
         ] {
             if let Some(x) = x {
                 push(&format!("driver.steer.{k}"), x);
+            }
+        }
+        if let Some(ps) = &self.driver.path {
+            for (k, x) in [("vehicle_width", ps.vehicle_width), ("entry", ps.entry)] {
+                if let Some(x) = x {
+                    push(&format!("driver.path.{k}"), x);
+                }
             }
         }
         let r = &self.road;
@@ -1057,8 +1094,89 @@ impl Scenario {
         })
     }
 
-    /// The path of `[driver.path]` and the follower's settings.
-    fn path(&self, cx: &Ctx) -> Result<Option<(Course, PathFollowerParams)>, ScenarioError> {
+    /// The standard course of `[driver.path] course`, if written: the
+    /// course, the layout's vehicle width (`None`: the car's) and the
+    /// run-up to the entry line \[m\], each checked.
+    fn course_keys(
+        &self,
+        cx: &Ctx,
+    ) -> Result<Option<(CourseKind, Option<f64>, f64)>, ScenarioError> {
+        let Some(ps) = &self.driver.path else {
+            return Ok(None);
+        };
+        let Some(name) = &ps.course else {
+            for (k, v) in [("vehicle_width", ps.vehicle_width), ("entry", ps.entry)] {
+                cx.unused(
+                    &format!("driver.path.{k}"),
+                    v.is_some(),
+                    "a path of `points` or `file` (only for `course`)",
+                )?;
+            }
+            return Ok(None);
+        };
+        let kind = CourseKind::from_name(name).ok_or_else(|| {
+            let names: Vec<String> = CourseKind::NAMES.iter().map(|n| n.to_string()).collect();
+            let hint = bondsim_sim::error::did_you_mean(name, &names)
+                .map(|m| format!("; did you mean `{m}`?"))
+                .unwrap_or_default();
+            cx.invalid(
+                "driver.path.course",
+                &format!(
+                    "one of {}{hint}",
+                    CourseKind::NAMES.map(|n| format!("`{n}`")).join(", ")
+                ),
+                format!("`{}`", short(name)),
+            )
+        })?;
+        let width = match ps.vehicle_width {
+            Some(w) => Some(cx.positive("driver.path.vehicle_width", w)?),
+            None => None,
+        };
+        let entry = ps.entry.unwrap_or(crate::course::LEAD_IN);
+        if !(entry.is_finite() && entry >= 0.0) {
+            return Err(cx.invalid("driver.path.entry", "a finite distance >= 0, in m", entry));
+        }
+        Ok(Some((kind, width, entry)))
+    }
+
+    /// The standard course of `[driver.path] course` laid out for the
+    /// vehicle of `geometry`: the layout, the car's footprint and the
+    /// driver's line through the cones (`None` without a course). What a
+    /// run through it gave: [`crate::course::Passage::judge`] on its
+    /// trace's `x`, `y`, `psi`.
+    pub fn course(&self, geometry: &VehicleGeometry) -> Result<Option<CourseSetup>, ScenarioError> {
+        let cx = Ctx {
+            file: &self.label(),
+            lines: &self.lines,
+        };
+        let Some((kind, width, entry)) = self.course_keys(&cx)? else {
+            return Ok(None);
+        };
+        geometry.validate().map_err(|e| cx.param("vehicle", e))?;
+        let footprint = Footprint::from_geometry(geometry);
+        let layout = Layout::new(kind, width.unwrap_or(footprint.width));
+        let line = course_path(&layout, &footprint, entry).map_err(|e| {
+            cx.invalid(
+                "driver.path.course",
+                "a course the vehicle can follow",
+                format!("`{}`: {e}", kind.name()),
+            )
+        })?;
+        Ok(Some(CourseSetup {
+            layout,
+            footprint,
+            line,
+        }))
+    }
+
+    /// The path of `[driver.path]` and the follower's settings. A standard
+    /// course needs the vehicle's dimensions: without `geometry` only its
+    /// keys are checked and no path is returned.
+    fn path(
+        &self,
+        cx: &Ctx,
+        geometry: Option<&VehicleGeometry>,
+    ) -> Result<Option<(Course, PathFollowerParams)>, ScenarioError> {
         let Some(ps) = &self.driver.path else {
             return Ok(None);
         };
@@ -1068,19 +1186,37 @@ impl Scenario {
         let too_few = |key: &str, e: PathError| {
             cx.invalid(key, "at least 2 distinct, finite points (x m, y m)", e)
         };
+        let given = [ps.points.is_some(), ps.file.is_some(), ps.course.is_some()];
+        let count = given.iter().filter(|g| **g).count();
+        if count != 1 {
+            let names: Vec<&str> = ["points", "file", "course"]
+                .iter()
+                .zip(given)
+                .filter(|(_, g)| *g)
+                .map(|(n, _)| *n)
+                .collect();
+            return Err(cx.invalid(
+                "driver.path",
+                "exactly one of `points`, `file` and `course`",
+                if count == 0 {
+                    "none".to_string()
+                } else {
+                    names.join(" and ")
+                },
+            ));
+        }
+        if ps.course.is_some() {
+            self.course_keys(cx)?;
+            return match geometry {
+                None => Ok(None),
+                Some(g) => Ok(self.course(g)?.map(|c| (c.line.path, ps.follower))),
+            };
+        }
+        self.course_keys(cx)?;
         let path = match (&ps.points, &ps.file) {
-            (Some(_), Some(_)) | (None, None) => {
-                return Err(cx.invalid(
-                    "driver.path",
-                    "exactly one of `points` and `file`",
-                    if ps.points.is_some() {
-                        "both"
-                    } else {
-                        "neither"
-                    },
-                ));
-            }
-            (Some(points), None) => {
+            // Not reached: exactly one of the three is given.
+            (None, None) => return Ok(None),
+            (Some(points), _) => {
                 Course::from_points(points).map_err(|e| too_few("driver.path.points", e))?
             }
             (None, Some(f)) => {
@@ -1335,7 +1471,9 @@ impl Scenario {
             road,
             driver,
             speed: self.driver.speed.clone(),
-            path: self.path(&cx)?.map(|(p, f)| (std::sync::Arc::new(p), f)),
+            path: self
+                .path(&cx, Some(geometry))?
+                .map(|(p, f)| (std::sync::Arc::new(p), f)),
             initial_speed: speed,
             reference_speed,
         })

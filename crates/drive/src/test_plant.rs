@@ -218,6 +218,7 @@ impl TestCar {
         VehicleGeometry {
             front_axle: self.p.a,
             rear_axle: self.p.b,
+            track: self.p.track,
             steering_ratio: self.p.steering_ratio,
         }
     }

@@ -65,6 +65,7 @@ impl VehiclePlant {
         VehicleGeometry {
             front_axle: p.body.cg_to_front_axle,
             rear_axle: p.body.cg_to_rear_axle,
+            track: p.body.track,
             steering_ratio: p.steering.gear_ratio,
         }
     }

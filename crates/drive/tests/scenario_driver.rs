@@ -99,9 +99,12 @@ fn bad_driver_keys_name_the_key_and_what_was_expected() {
         ("[driver.path]\npoints = [[1, 1]]\n", "driver.path.points"),
         (
             "[driver.path]\npoints = [[0, 0], [1, 0]]\nfile = \"good.csv\"\n",
-            "exactly one of `points` and `file`",
+            "exactly one of `points`, `file` and `course`",
         ),
-        ("[driver.path]\n", "exactly one of `points` and `file`"),
+        (
+            "[driver.path]\n",
+            "exactly one of `points`, `file` and `course`",
+        ),
         (
             "[driver.path]\nfile = \"missing.csv\"\n",
             "driver.path.file",

@@ -19,7 +19,7 @@ fn a_double_lane_change_at_60_km_h_strikes_no_cone_and_settles() {
     let s = setup();
     let f = Footprint::from_params(&s.params);
     let layout = Layout::new(Course::DoubleLaneChange, f.width);
-    let cp = course_path(&layout, &f).unwrap();
+    let cp = course_path(&layout, &f, LEAD_IN).unwrap();
     let run = probe(&s, Control::None, &layout, &cp, &f, 60.0);
     let o = &run.outcome;
     eprintln!("{o:?}");
@@ -67,7 +67,7 @@ fn a_lateral_offset_of_the_car_strikes_the_cones_it_should() {
     let s = setup();
     let f = Footprint::from_params(&s.params);
     let layout = Layout::new(Course::DoubleLaneChange, f.width);
-    let cp = course_path(&layout, &f).unwrap();
+    let cp = course_path(&layout, &f, LEAD_IN).unwrap();
     let spec = spec(&s, &layout, &cp, &f, 50.0);
     let run = s.run(Control::None, &spec).unwrap();
     let k = run.columns().iter().position(|c| c == "y").unwrap();

@@ -5,6 +5,7 @@
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
 
+use bondsim_drive::course::Passage;
 use bondsim_drive::scenario::Scenario;
 use bondsim_drive::vehicle_plant::{RunSetupError, VehiclePlant, simulation_from_scenario};
 use bondsim_sim::runner::{Progress, SimError, Simulation};
@@ -161,15 +162,18 @@ pub fn run(args: RunArgs, out: &mut dyn Write) -> Result<(), CliError> {
         eprintln!("warning: {label}: {w}");
         summary.warnings.push(w);
     }
+    let course = course_passage(&scenario, &sim, &trace)?;
     let rows = std::slice::from_ref(&summary);
     write_summaries(&mut folder, &format!("bondsim run: {label}"), from, rows)?;
-    let written = folder
-        .commit(serde_json::json!({
-            "command": "run",
-            "scenario": label,
-            "warnings": summary.warnings,
-        }))
-        .map_err(RunError::from)?;
+    let mut record = serde_json::json!({
+        "command": "run",
+        "scenario": label,
+        "warnings": summary.warnings,
+    });
+    if let Some((json, _)) = &course {
+        record["course"] = json.clone();
+    }
+    let written = folder.commit(record).map_err(RunError::from)?;
 
     writeln!(
         out,
@@ -179,9 +183,77 @@ pub fn run(args: RunArgs, out: &mut dyn Write) -> Result<(), CliError> {
         trace.columns().len()
     )?;
     writeln!(out, "wrote {}: {}", dir.display(), written.join(", "))?;
+    if let Some((_, line)) = &course {
+        writeln!(out, "{line}")?;
+    }
     writeln!(out)?;
     out.write_all(summary::text_table(rows).as_bytes())?;
     Ok(())
+}
+
+/// A run on a standard course (`[driver.path] course`): the cones struck
+/// (how many, which), the entry and exit, and the largest distance of the
+/// cg from the driver's line, as JSON (for `manifest.json`) and as a line
+/// of text; `None` without a course.
+fn course_passage(
+    scenario: &Scenario,
+    sim: &Simulation<VehiclePlant>,
+    trace: &Trace,
+) -> Result<Option<(serde_json::Value, String)>, RunError> {
+    let Some(c) = scenario
+        .course(&sim.plant().geometry())
+        .map_err(|e| RunError::from(RunSetupError::from(e)))?
+    else {
+        return Ok(None);
+    };
+    let col = |n: &str| trace.column(n).unwrap_or_default();
+    let (t, x, y, psi) = (col("t"), col("x"), col("y"), col("psi"));
+    let p = Passage::judge(&c.layout, &c.line, &c.footprint, &x, &y, &psi);
+    let at = |i: Option<usize>| i.and_then(|i| t.get(i).copied());
+    let name = c.layout.course.name();
+    let cones: Vec<serde_json::Value> = p
+        .struck
+        .iter()
+        .map(|&(k, i)| {
+            let cone = &c.layout.cones[k];
+            serde_json::json!({"index": k, "section": cone.section, "side": cone.side,
+                "x_m": cone.x, "y_m": cone.y, "first_struck_s": t.get(i).copied()})
+        })
+        .collect();
+    let json = serde_json::json!({
+        "course": name,
+        "vehicle_width_m": c.layout.vehicle_width,
+        "entry_line_x_m": c.line.lead_in,
+        "entry_s": at(p.entry),
+        "exit_s": at(p.exit),
+        "cones_struck": p.cones_struck.len(),
+        "struck_cones": cones,
+        "max_path_error_m": p.max_path_error,
+        "clean": p.clean(),
+    });
+    let f = |v: Option<f64>| v.map_or("never".to_string(), |v| format!("at {v:.2} s"));
+    let which = if p.cones_struck.is_empty() {
+        String::new()
+    } else {
+        let list: Vec<String> = p
+            .struck
+            .iter()
+            .map(|&(k, _)| {
+                let cone = &c.layout.cones[k];
+                format!("{k} (section {}, {:?})", cone.section, cone.side).to_lowercase()
+            })
+            .collect();
+        format!(": {}", list.join(", "))
+    };
+    let line = format!(
+        "course {name}: {} of {} cones struck{which}; entered {}, left {}; largest distance of the cg from the driver's line {:.3} m",
+        p.cones_struck.len(),
+        c.layout.cones.len(),
+        f(at(p.entry)),
+        f(at(p.exit)),
+        p.max_path_error
+    );
+    Ok(Some((json, line)))
 }
 
 /// Draws each `(name, path, charts)` figure in turn.

@@ -167,6 +167,20 @@ pub const RANGES: &[KeyRange] = &[
         "a driver steers below a few Hz; the tyre model is quasi-static",
     ),
     r(
+        "driver.path.vehicle_width",
+        "m",
+        1.0,
+        3.0,
+        "the ISO 3888 courses are for passenger cars, vans and light trucks (road vehicles are at most 2.55 m wide)",
+    ),
+    soft(
+        "driver.path.entry",
+        "m",
+        10.0,
+        500.0,
+        "a run-up of a few seconds at test speed lets the speed hold and the path follower settle before the cones",
+    ),
+    r(
         "road.gd0",
         "m^3",
         1e-6,

@@ -4,10 +4,14 @@
 //!
 //! | file | concept |
 //! |---|---|
-//! | [`layout`] | the standards' lanes and cones from the vehicle width |
-//! | [`footprint`] | the body's rectangle and the cones it strikes |
-//! | [`course`] | the driver's path through the cones |
+//! | [`layout`] | the standards' lanes and cones from the vehicle width (in `bondsim_drive::course`) |
+//! | [`footprint`] | the body's rectangle and the cones it strikes (in `bondsim_drive::course`) |
+//! | [`course`] | the driver's path through the cones (`bondsim_drive::course::line`) |
 //! | [`bisect`] | the highest passing speed by bisection |
+//!
+//! The geometry lives in `bondsim_drive::course`, so a scenario file can
+//! drive the same course (`[driver.path] course = "iso3888-1"`); it is
+//! re-exported here under its old paths.
 //!
 //! Each probe is one run: the car starts [`course::LEAD_IN`] m before the
 //! entry line at the probe's speed, straight, at static equilibrium, the
@@ -23,9 +27,8 @@
 //! [`Settings::tolerance_km_h`].
 
 pub mod bisect;
-pub mod course;
-pub mod footprint;
-pub mod layout;
+pub use bondsim_drive::course::line as course;
+pub use bondsim_drive::course::{footprint, layout};
 
 use std::sync::Arc;
 
@@ -40,8 +43,9 @@ use crate::report::{Compare, Criterion, Figure, Marker, Report, Series, VariantR
 use crate::setup::{Control, RunSpec, SafetyError, TestSetup, col};
 
 use bisect::{Probe, Search, highest_passing};
+use bondsim_drive::course::Passage;
 use course::{CLEARANCE, CoursePath, LEAD_IN, course_path};
-use footprint::{Footprint, struck};
+use footprint::Footprint;
 use layout::{Cone, Course, Layout};
 
 /// Largest difference between the measured and the intended entry speed
@@ -216,21 +220,17 @@ pub fn evaluate(
         .min(psi.len())
         .min(u.len())
         .min(ay.len());
-    let xc: Vec<f64> = x[..n].iter().map(|v| v - LEAD_IN).collect();
-    let entry = (0..n).find(|&i| xc[i] + f.front * psi[i].cos() >= 0.0);
-    let exit = (0..n).find(|&i| xc[i] - f.rear * psi[i].cos() >= layout.length());
+    let xc: Vec<f64> = x[..n].iter().map(|v| v - cp.lead_in).collect();
+    let passage = Passage::judge(layout, cp, f, &x[..n], &y[..n], &psi[..n]);
+    let (entry, exit) = (passage.entry, passage.exit);
     let from = entry.unwrap_or(n);
     let to = exit.map_or(n, |e| e + 1);
     let window = from..to.max(from);
     let kmh = |i: usize| 3.6 * u[i];
     let min_speed_km_h = window.clone().map(kmh).fold(f64::INFINITY, f64::min);
     let max_abs_ay = window.clone().map(|i| ay[i].abs()).fold(0.0, f64::max);
-    let max_path_error = window
-        .clone()
-        .map(|i| cp.path.project(x[i], y[i], None).lateral.abs())
-        .fold(0.0, f64::max);
-    let hits = struck(f, &layout.cones, &xc[..n], &y[..n], &psi[..n]);
-    let cones_struck: Vec<usize> = hits.iter().map(|h| h.0).collect();
+    let max_path_error = passage.max_path_error;
+    let cones_struck = passage.cones_struck;
     let entry_speed_km_h = entry.map(kmh);
     let mut why = Vec::new();
     match entry_speed_km_h {
@@ -402,7 +402,7 @@ pub fn run_with(
         ));
     }
     let mut sections = vec![("Course layout".to_string(), layout_md)];
-    let cp = match course_path(&layout, &f) {
+    let cp = match course_path(&layout, &f, LEAD_IN).map_err(|e| e.to_string()) {
         Ok(cp) => cp,
         Err(why) => {
             return Ok(Report {

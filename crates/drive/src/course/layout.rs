@@ -17,6 +17,10 @@ pub enum Course {
 }
 
 impl Course {
+    /// The names [`Course::from_name`] knows, as written in reports and
+    /// scenario files.
+    pub const NAMES: [&'static str; 2] = ["iso3888-1", "iso3888-2"];
+
     /// `iso3888-1` or `iso3888-2`.
     pub fn name(self) -> &'static str {
         match self {
@@ -123,7 +127,7 @@ impl Layout {
     /// left side of lane 1; lane 5 shares its right side with lane 1.
     ///
     /// ```
-    /// use bondsim_safety::iso3888::layout::{Course, Layout};
+    /// use bondsim_drive::course::layout::{Course, Layout};
     /// let l = Layout::new(Course::ObstacleAvoidance, 1.8);
     /// assert!((l.lanes[0].width - 2.23).abs() < 1e-12);
     /// assert!((l.lanes[1].right() - (l.lanes[0].left() + 1.0)).abs() < 1e-12);

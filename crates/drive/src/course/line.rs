@@ -1,7 +1,7 @@
-//! The path the driver follows through a cone layout.
+//! The driver's line: the path the driver follows through a cone layout.
 //!
 //! The lanes' centre lines, joined by quintic lane changes
-//! ([`bondsim_drive::path::Path::lanes`], continuous curvature). A
+//! ([`crate::path::Path::lanes`], continuous curvature). A
 //! lane change confined to the gap between two gated sections is needlessly
 //! sharp: the car has slack in the lanes (a lane is `0.1 b + 0.25` m or
 //! more wider than the car). So each lane change starts a distance `d`
@@ -14,7 +14,9 @@
 //! the lateral acceleration a speed needs; what is left of the clearance is
 //! the room for the driver's tracking error.
 
-use bondsim_drive::path::{Path, PathError};
+use thiserror::Error;
+
+use crate::path::{Path, PathError};
 
 use super::footprint::Footprint;
 use super::layout::{Cone, Layout};
@@ -28,20 +30,58 @@ pub const CLEARANCE: f64 = 0.1;
 /// Share of the best achievable clearance required when that is below
 /// [`CLEARANCE`] \[-\].
 pub const RELAXED: f64 = 0.8;
-/// Straight run-up before the entry line \[m\].
+/// Default straight run-up before the entry line \[m\]: the car starts
+/// this far before it (the ISO 3888 procedures' value and the scenario
+/// key `driver.path.entry`'s default). At 130 km/h it is 1.7 s of
+/// driving, time for the speed hold and the path follower to settle after
+/// the start.
 pub const LEAD_IN: f64 = 60.0;
 /// Straight after the exit line \[m\].
 pub const EXIT: f64 = 40.0;
 /// Resolution of the search for `d` \[m\].
 const D_STEP: f64 = 0.1;
 
-/// The driver's path through a layout, in the vehicle's coordinates (the
-/// car starts at the origin, [`LEAD_IN`] before the entry line, so course
-/// coordinates are `x - LEAD_IN`).
+/// Why a course's path could not be built.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum CourseError {
+    /// No lane change, however long, lets the car pass two gated sections
+    /// even when driven exactly on the path.
+    #[error(
+        "a {width:.2} m wide, {length:.2} m long car cannot pass the cones of sections {from} and {to} even exactly on the lane centres, whatever the lane change's length (lanes {from_width:.2} and {to_width:.2} m wide; best clearance {best:.3} m)"
+    )]
+    CannotPass {
+        /// The car's width \[m\].
+        width: f64,
+        /// The car's length \[m\].
+        length: f64,
+        /// The section the lane change leaves (1 or 3).
+        from: u8,
+        /// The section it enters (3 or 5).
+        to: u8,
+        /// Width of the lane left \[m\].
+        from_width: f64,
+        /// Width of the lane entered \[m\].
+        to_width: f64,
+        /// The best clearance any length gives \[m\] (<= 0).
+        best: f64,
+    },
+    /// The run-up is negative or not finite.
+    #[error("the run-up before the entry line: expected a finite length >= 0 m, found {0}")]
+    LeadIn(f64),
+    /// The path itself could not be built.
+    #[error("the course's path: {0}")]
+    Path(#[from] PathError),
+}
+
+/// The driver's path through a layout, in the vehicle's coordinates: the
+/// car starts at the origin, `lead_in` before the entry line, so course
+/// coordinates are `(x - lead_in, y)`.
 #[derive(Debug, Clone)]
 pub struct CoursePath {
     /// The path.
     pub path: Path,
+    /// Straight run-up from the start to the entry line \[m\].
+    pub lead_in: f64,
     /// Extension of each lane change into the lanes around it \[m\].
     pub extension: [f64; 2],
     /// Smallest distance of the ideal run's body from a cone \[m\].
@@ -69,8 +109,8 @@ fn distance(f: &Footprint, x: f64, y: f64, psi: f64, px: f64, py: f64) -> f64 {
 }
 
 /// Smallest distance of the body from the cones when the cg runs exactly
-/// along `path` (course coordinates `x - LEAD_IN`).
-pub fn ideal_clearance(path: &Path, f: &Footprint, cones: &[Cone]) -> f64 {
+/// along `path` (course coordinates `x - lead_in`).
+pub fn ideal_clearance(path: &Path, lead_in: f64, f: &Footprint, cones: &[Cone]) -> f64 {
     let lo = cones.iter().map(|c| c.x).fold(f64::INFINITY, f64::min) - f.front.max(f.rear) - 1.0;
     let hi =
         cones.iter().map(|c| c.x).fold(f64::NEG_INFINITY, f64::max) + f.front.max(f.rear) + 1.0;
@@ -79,7 +119,7 @@ pub fn ideal_clearance(path: &Path, f: &Footprint, cones: &[Cone]) -> f64 {
     for k in 0..=n {
         let s = path.length() * k as f64 / n as f64;
         let (x, y, _) = path.at(s);
-        let x = x - LEAD_IN;
+        let x = x - lead_in;
         if x < lo || x > hi {
             continue;
         }
@@ -93,7 +133,7 @@ pub fn ideal_clearance(path: &Path, f: &Footprint, cones: &[Cone]) -> f64 {
     best
 }
 
-fn build(layout: &Layout, d: [f64; 2]) -> Result<Path, PathError> {
+fn build(layout: &Layout, d: [f64; 2], lead_in: f64) -> Result<Path, PathError> {
     let [l1, l3, l5] = layout.lanes;
     let stations = [
         (l1.x_start, l1.centre),
@@ -103,20 +143,38 @@ fn build(layout: &Layout, d: [f64; 2]) -> Result<Path, PathError> {
         (l5.x_start + d[1], l5.centre),
         (l5.x_end + EXIT, l5.centre),
     ];
-    let shifted: Vec<(f64, f64)> = stations.iter().map(|&(x, y)| (x + LEAD_IN, y)).collect();
-    Path::lanes(&shifted, LEAD_IN)
+    let shifted: Vec<(f64, f64)> = stations.iter().map(|&(x, y)| (x + lead_in, y)).collect();
+    Path::lanes(&shifted, lead_in)
 }
 
-/// The path for `layout` and a car of footprint `f`, or why the course
-/// cannot be driven by that car (no path keeps [`CLEARANCE`] even when
-/// followed exactly: the car is too long or too wide for the lanes).
-pub fn course_path(layout: &Layout, f: &Footprint) -> Result<CoursePath, String> {
+/// The path for `layout` and a car of footprint `f` that starts `lead_in`
+/// \[m\] (>= 0; [`LEAD_IN`] by default) before the entry line, or why the
+/// course cannot be driven by that car (no lane change lets the car pass
+/// the cones even when followed exactly: the car is too long or too wide
+/// for the lanes).
+///
+/// ```
+/// use bondsim_drive::course::{Course, Footprint, Layout, LEAD_IN, course_path};
+/// let f = Footprint { width: 1.79, front: 2.02, rear: 2.68 };
+/// let cp = course_path(&Layout::new(Course::DoubleLaneChange, f.width), &f, LEAD_IN).unwrap();
+/// assert!(cp.clearance > 0.07);
+/// // A 2.4 m wide car in lanes laid out for 1.79 m: no path.
+/// let wide = Footprint { width: 2.4, ..f };
+/// assert!(course_path(&Layout::new(Course::DoubleLaneChange, 1.79), &wide, LEAD_IN).is_err());
+/// ```
+pub fn course_path(
+    layout: &Layout,
+    f: &Footprint,
+    lead_in: f64,
+) -> Result<CoursePath, CourseError> {
+    if !(lead_in.is_finite() && lead_in >= 0.0) {
+        return Err(CourseError::LeadIn(lead_in));
+    }
     let [l1, l3, l5] = layout.lanes;
     let max = [
         (l1.x_end - l1.x_start).min(0.5 * (l3.x_end - l3.x_start)),
         (0.5 * (l3.x_end - l3.x_start)).min(l5.x_end - l5.x_start),
     ];
-    let err = |e: PathError| format!("the course's path: {e}");
     // Each lane change on its own: its cones are those of its two lanes.
     let mut d = [0.0, 0.0];
     for j in 0..2 {
@@ -126,11 +184,11 @@ pub fn course_path(layout: &Layout, f: &Footprint) -> Result<CoursePath, String>
             .filter(|c| c.section == [1, 3][j] || c.section == [3, 5][j])
             .copied()
             .collect();
-        let clearance = |dj: f64| -> Result<f64, String> {
+        let clearance = |dj: f64| -> Result<f64, CourseError> {
             let mut t = d;
             t[j] = dj;
-            let p = build(layout, t).map_err(err)?;
-            Ok(ideal_clearance(&p, f, &cones))
+            let p = build(layout, t, lead_in)?;
+            Ok(ideal_clearance(&p, lead_in, f, &cones))
         };
         // The clearance need not fall monotonically with d: scan.
         let steps = (max[j] / D_STEP).floor() as usize;
@@ -142,15 +200,15 @@ pub fn course_path(layout: &Layout, f: &Footprint) -> Result<CoursePath, String>
             .collect::<Result<_, _>>()?;
         let top = scan.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max);
         if top <= 0.0 {
-            return Err(format!(
-                "a {:.2} m wide, {:.2} m long car cannot pass the cones of sections {} and {} even exactly on the lane centres, whatever the lane change's length (lanes {:.2} and {:.2} m wide; best clearance {top:.3} m)",
-                f.width,
-                f.length(),
-                [1, 3][j],
-                [3, 5][j],
-                layout.lanes[j].width,
-                layout.lanes[j + 1].width
-            ));
+            return Err(CourseError::CannotPass {
+                width: f.width,
+                length: f.length(),
+                from: [1, 3][j],
+                to: [3, 5][j],
+                from_width: layout.lanes[j].width,
+                to_width: layout.lanes[j + 1].width,
+                best: top,
+            });
         }
         let required = CLEARANCE.min(RELAXED * top);
         let best = scan
@@ -160,14 +218,15 @@ pub fn course_path(layout: &Layout, f: &Footprint) -> Result<CoursePath, String>
             .fold(0.0, f64::max);
         d[j] = best;
     }
-    let path = build(layout, d).map_err(err)?;
-    let clearance = ideal_clearance(&path, f, &layout.cones);
+    let path = build(layout, d, lead_in)?;
+    let clearance = ideal_clearance(&path, lead_in, f, &layout.cones);
     let n = (path.length() / 0.1).ceil() as usize;
     let peak_curvature = (0..=n)
         .map(|k| path.curvature(path.length() * k as f64 / n as f64).abs())
         .fold(0.0, f64::max);
     Ok(CoursePath {
         path,
+        lead_in,
         extension: d,
         clearance,
         peak_curvature,
@@ -177,8 +236,8 @@ pub fn course_path(layout: &Layout, f: &Footprint) -> Result<CoursePath, String>
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::iso3888::footprint::struck;
-    use crate::iso3888::layout::Course;
+    use crate::course::footprint::struck;
+    use crate::course::layout::Course;
 
     fn car() -> Footprint {
         Footprint {
@@ -193,7 +252,7 @@ mod tests {
         for course in [Course::DoubleLaneChange, Course::ObstacleAvoidance] {
             let f = car();
             let layout = Layout::new(course, f.width);
-            let cp = course_path(&layout, &f).unwrap();
+            let cp = course_path(&layout, &f, LEAD_IN).unwrap();
             assert!(cp.clearance >= 0.07, "{course:?}: {}", cp.clearance);
             // Driven exactly, along the tangent, it strikes no cone; 0.3 m
             // to the left of it, it does.
@@ -236,7 +295,7 @@ mod tests {
             width: 2.3,
             ..car()
         };
-        let e = course_path(&layout, &f).unwrap_err();
+        let e = course_path(&layout, &f, LEAD_IN).unwrap_err().to_string();
         assert!(e.contains("cannot pass the cones"), "{e}");
         // A long car: its rear swings into the cones of lane 1.
         let long = Footprint {
@@ -244,7 +303,13 @@ mod tests {
             rear: 4.5,
             ..car()
         };
-        let e = course_path(&Layout::new(Course::ObstacleAvoidance, 1.79), &long).unwrap_err();
+        let e = course_path(
+            &Layout::new(Course::ObstacleAvoidance, 1.79),
+            &long,
+            LEAD_IN,
+        )
+        .unwrap_err()
+        .to_string();
         assert!(
             e.contains("cannot pass the cones of sections 1 and 3"),
             "{e}"

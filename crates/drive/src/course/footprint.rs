@@ -6,6 +6,7 @@ use serde::Serialize;
 use bondsim_vehicle::params::VehicleParams;
 
 use super::layout::Cone;
+use crate::geometry::VehicleGeometry;
 
 /// Body width beyond the track (a tyre's width and the body's flanks)
 /// \[m\]: our choice, the vehicle parameters have no body width.
@@ -37,6 +38,15 @@ impl Footprint {
             width: p.body.track + WIDTH_OVER_TRACK,
             front: p.body.cg_to_front_axle + FRONT_OVERHANG,
             rear: p.body.cg_to_rear_axle + REAR_OVERHANG,
+        }
+    }
+
+    /// The same from the loop's vehicle dimensions (track, `a`, `b`).
+    pub fn from_geometry(g: &VehicleGeometry) -> Self {
+        Self {
+            width: g.track + WIDTH_OVER_TRACK,
+            front: g.front_axle + FRONT_OVERHANG,
+            rear: g.rear_axle + REAR_OVERHANG,
         }
     }
 
@@ -107,13 +117,17 @@ pub fn struck(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::iso3888::layout::{Course, Layout};
+    use crate::course::layout::{Course, Layout};
 
     #[test]
     fn table_1_footprint() {
         let f = Footprint::from_params(&VehicleParams::default());
         assert!((f.width - 1.79).abs() < 1e-12);
         assert!((f.length() - 4.70).abs() < 1e-12);
+        let plant = crate::vehicle_plant::VehiclePlant::new(
+            bondsim_vehicle::Vehicle::new(VehicleParams::default()).unwrap(),
+        );
+        assert_eq!(Footprint::from_geometry(&plant.geometry()), f);
     }
 
     #[test]
