@@ -29,6 +29,7 @@ pub mod iso4138;
 pub mod iso7401;
 pub mod report;
 pub mod setup;
+pub mod spectral;
 
 pub use report::Report;
 pub use setup::{Control, RunSpec, SafetyError, TestSetup};
