@@ -180,3 +180,21 @@ fn bad_settings_are_errors() {
     ));
     assert!(Procedure::from_name("iso3888-3").is_err());
 }
+
+#[test]
+fn a_car_that_cannot_turn_misses_lane_3_and_fails() {
+    // On ice (road friction 0.15: at most 1.5 m/s^2) at 100 km/h the car
+    // slides past lane 3's cones without striking any: it must fail, for
+    // missing the lane.
+    let mut params = VehicleParams::default();
+    params.tyre.road_friction = 0.15;
+    let s = TestSetup::new(params, vec![Control::None]);
+    let f = Footprint::from_params(&s.params);
+    let layout = Layout::new(Course::DoubleLaneChange, f.width);
+    let cp = course_path(&layout, &f, LEAD_IN).unwrap();
+    let o = probe(&s, Control::None, &layout, &cp, &f, 100.0).outcome;
+    eprintln!("{o:?}");
+    assert!(!o.pass());
+    let why = o.reason.as_deref().unwrap();
+    assert!(why.contains("missed lane 3"), "{why}");
+}

@@ -229,6 +229,8 @@ fn course_passage(
         "cones_struck": p.cones_struck.len(),
         "struck_cones": cones,
         "max_path_error_m": p.max_path_error,
+        "missed_lanes": p.missed.iter().map(|m| serde_json::json!({"section": m.section,
+            "first_outside_s": t.get(m.sample).copied(), "max_outside_m": m.outside})).collect::<Vec<_>>(),
         "clean": p.clean(),
     });
     let f = |v: Option<f64>| v.map_or("never".to_string(), |v| format!("at {v:.2} s"));
@@ -245,8 +247,18 @@ fn course_passage(
             .collect();
         format!(": {}", list.join(", "))
     };
+    let missed = if p.missed.is_empty() {
+        String::new()
+    } else {
+        let list: Vec<String> = p
+            .missed
+            .iter()
+            .map(|m| format!("lane {} (cg up to {:.2} m outside)", m.section, m.outside))
+            .collect();
+        format!("; missed {}", list.join(", "))
+    };
     let line = format!(
-        "course {name}: {} of {} cones struck{which}; entered {}, left {}; largest distance of the cg from the driver's line {:.3} m",
+        "course {name}: {} of {} cones struck{which}{missed}; entered {}, left {}; largest distance of the cg from the driver's line {:.3} m",
         p.cones_struck.len(),
         c.layout.cones.len(),
         f(at(p.entry)),

@@ -7,7 +7,7 @@
 //! | [`layout`] | the standards' lanes and cones from the vehicle width |
 //! | [`footprint`] | the body's rectangle and the cones it strikes |
 //! | [`line`] | the driver's path through the cones |
-//! | [`passage`] | what a run through a course gave: cones struck, entry and exit, path error |
+//! | [`passage`] | what a run through a course gave: cones struck, gated lanes missed, entry and exit, path error |
 //!
 //! A scenario drives a course with `[driver.path] course = "iso3888-1"`
 //! (or `"iso3888-2"`); `bondsim test iso3888-1` (crate `bondsim-safety`)
@@ -41,4 +41,4 @@ pub mod passage;
 pub use footprint::{Footprint, struck};
 pub use layout::{Cone, Course, Layout};
 pub use line::{CourseError, CoursePath, LEAD_IN, course_path};
-pub use passage::Passage;
+pub use passage::{MissedLane, Passage};

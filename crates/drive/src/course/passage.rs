@@ -1,6 +1,12 @@
-//! What a run through a course gave: the cones struck, when the car
-//! entered and left the course, and how far its cg strayed from the
-//! driver's line.
+//! What a run through a course gave: the cones struck, the gated lanes
+//! missed, when the car entered and left the course, and how far its cg
+//! strayed from the driver's line.
+//!
+//! WHY the gates: the cones stand only along the sides of lanes 1, 3 and
+//! 5, so a car that does not turn at all (on ice, or at a speed far above
+//! what its tyres can do) passes beside lane 3's cones and strikes none.
+//! It has not driven the course: its cg left a gated lane within that
+//! lane's section.
 
 use super::footprint::{Footprint, struck};
 use super::layout::Layout;
@@ -26,6 +32,21 @@ pub struct Passage {
     /// Largest distance of the cg from the driver's line between entry and
     /// exit (or the run's end) \[m\]; 0 when the car never entered.
     pub max_path_error: f64,
+    /// The gated lanes (sections 1, 3, 5) whose sides the cg crossed while
+    /// within the section, ascending.
+    pub missed: Vec<MissedLane>,
+}
+
+/// A gated lane the car did not drive through.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MissedLane {
+    /// The section (1, 3 or 5).
+    pub section: u8,
+    /// The first sample at which the cg was outside the lane.
+    pub sample: usize,
+    /// Largest distance of the cg outside the lane's sides while within
+    /// the section \[m\] (> 0).
+    pub outside: f64,
 }
 
 impl Passage {
@@ -54,19 +75,42 @@ impl Passage {
             max_path_error = max_path_error.max(q.lateral.abs());
         }
         let hits = struck(f, &layout.cones, &xc, &y[..n], &psi[..n]);
+        let mut missed = Vec::new();
+        for lane in &layout.lanes {
+            let mut first = None;
+            let mut outside: f64 = 0.0;
+            for i in 0..n {
+                if xc[i] < lane.x_start || xc[i] > lane.x_end {
+                    continue;
+                }
+                let d = (y[i] - lane.left()).max(lane.right() - y[i]);
+                if d > 0.0 {
+                    first.get_or_insert(i);
+                    outside = outside.max(d);
+                }
+            }
+            if let Some(sample) = first {
+                missed.push(MissedLane {
+                    section: lane.section,
+                    sample,
+                    outside,
+                });
+            }
+        }
         Self {
             entry,
             exit,
             cones_struck: hits.iter().map(|h| h.0).collect(),
             struck: hits,
             max_path_error,
+            missed,
         }
     }
 
-    /// Whether the car went through: it crossed the exit line and struck
-    /// no cone.
+    /// Whether the car went through: it crossed the exit line, struck no
+    /// cone and drove through every gated lane.
     pub fn clean(&self) -> bool {
-        self.exit.is_some() && self.cones_struck.is_empty()
+        self.exit.is_some() && self.cones_struck.is_empty() && self.missed.is_empty()
     }
 }
 
@@ -85,7 +129,7 @@ mod tests {
     }
 
     #[test]
-    fn a_straight_run_enters_exits_and_records_its_error() {
+    fn a_straight_run_enters_exits_misses_lane_3_and_records_its_error() {
         let f = car();
         let layout = Layout::new(Course::DoubleLaneChange, f.width);
         let line = course_path(&layout, &f, 20.0).unwrap();
@@ -98,11 +142,29 @@ mod tests {
         assert!((x[p.exit.unwrap()] - (20.0 + 110.0 + f.rear)).abs() < 0.1 + 1e-9);
         // Lane 3 lies 3.5 m and more to the left and lane 5 shares lane
         // 1's right side: a car on lane 1's centre line all the way
-        // strikes nothing, but its path error is the lane change's height.
+        // strikes nothing, but it misses lane 3 (its cg 3.5 m right of
+        // the lane's right side from the section's start), and its path
+        // error is the lane change's height.
         assert!(p.cones_struck.is_empty(), "{:?}", p.cones_struck);
         let h = layout.lanes[1].centre - layout.lanes[0].centre;
         assert!((p.max_path_error - h).abs() < 0.01, "{}", p.max_path_error);
-        assert!(p.clean());
+        assert_eq!(p.missed.len(), 1, "{:?}", p.missed);
+        let m = p.missed[0];
+        assert_eq!(m.section, 3);
+        assert!((m.outside - layout.lanes[1].right()).abs() < 1e-12);
+        assert!((x[m.sample] - line.lead_in - layout.lanes[1].x_start).abs() < 0.1 + 1e-9);
+        assert!(!p.clean());
+        // On the line itself: through every gate.
+        let (mut lx, mut ly, mut lpsi) = (vec![], vec![], vec![]);
+        for k in 0..=4000 {
+            let s = line.path.length() * k as f64 / 4000.0;
+            let (px, py, _) = line.path.at(s);
+            lx.push(px);
+            ly.push(py);
+            lpsi.push(line.path.tangent(s));
+        }
+        let on = Passage::judge(&layout, &line, &f, &lx, &ly, &lpsi);
+        assert!(on.clean(), "{on:?}");
         // 1 m to the left: the left rows of sections 1 and 5 are struck.
         let left = vec![1.0; x.len()];
         let p = Passage::judge(&layout, &line, &f, &x, &left, &zero);

@@ -230,7 +230,7 @@ pub fn evaluate(
     let min_speed_km_h = window.clone().map(kmh).fold(f64::INFINITY, f64::min);
     let max_abs_ay = window.clone().map(|i| ay[i].abs()).fold(0.0, f64::max);
     let max_path_error = passage.max_path_error;
-    let cones_struck = passage.cones_struck;
+    let cones_struck = passage.cones_struck.clone();
     let entry_speed_km_h = entry.map(kmh);
     let mut why = Vec::new();
     match entry_speed_km_h {
@@ -251,6 +251,12 @@ pub fn evaluate(
     }
     if !cones_struck.is_empty() {
         why.push(format!("{} cone(s) struck", cones_struck.len()));
+    }
+    for m in &passage.missed {
+        why.push(format!(
+            "the car missed lane {} (its cg up to {:.2} m outside the lane's sides)",
+            m.section, m.outside
+        ));
     }
     Outcome {
         entry_speed_km_h,
@@ -371,7 +377,7 @@ pub fn run_with(
             layout::CONE_SPACING
         ),
         format!(
-            "A probe passes when no cone is struck, the rear crosses the exit line and the entry speed is within {ENTRY_TOLERANCE_KM_H} km/h. The highest passing entry speed: bisection on [{}, {}] km/h to {} km/h (it assumes that a car passing at a speed passes at every lower one; every probe is listed). The criterion, passing at {} km/h or faster, is ours: the standard sets no pass speed.",
+            "A probe passes when no cone is struck, the cg stays within each gated lane over its section (a car that does not turn passes beside lane 3's cones and strikes none), the rear crosses the exit line and the entry speed is within {ENTRY_TOLERANCE_KM_H} km/h. The highest passing entry speed: bisection on [{}, {}] km/h to {} km/h (it assumes that a car passing at a speed passes at every lower one; every probe is listed). The criterion, passing at {} km/h or faster, is ours: the standard sets no pass speed.",
             settings.lower_km_h,
             settings.upper_km_h,
             settings.tolerance_km_h,
