@@ -320,8 +320,10 @@ fn brake_control_in_the_papers_reading_loses_the_car_as_it_slows() {
     ] {
         assert!((got - want).abs() < tol, "yaw ratio {got} vs {want}");
     }
-    // Left-rear current: rising in every window, steeply at the end.
-    for (got, want) in s.current.iter().zip([3.03, 4.02, 6.52, 8.35, 22.1]) {
+    // Left-rear current: rising in every window, steeply at the end. (The
+    // last window, below 2.7 m/s, moved from 22.1 to 20.5 A when the brakes
+    // got stiction: the held wheels no longer creep.)
+    for (got, want) in s.current.iter().zip([3.03, 4.02, 6.52, 8.33, 20.5]) {
         assert!(
             (got - want).abs() < 0.05 * want,
             "RL current {got} vs {want}"

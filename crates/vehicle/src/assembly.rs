@@ -83,7 +83,10 @@ pub fn vehicle_graph(p: &VehicleParams, opts: FragmentOptions) -> Result<BondGra
         let brake = g.instantiate(
             &format!("brake_{t}"),
             &brake_frag,
-            &[("current", brake_current[k])],
+            &[
+                ("current", brake_current[k]),
+                ("wheel_torque", w.signal("spin_torque")?),
+            ],
         )?;
         g.bond(w.port("spin")?, brake.port("disc")?)?;
 

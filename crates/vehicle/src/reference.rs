@@ -425,14 +425,6 @@ impl ReferenceModel {
                 + self.spring_damping * compression_rate
                 + u[SUSPENSION + i];
 
-            // Brake.
-            let capacity = self.brake_torque_per_amp * u[BRAKE + i].max(0.0);
-            let brake_torque = if capacity > 0.0 {
-                -capacity * (spin / self.stick_speed).tanh()
-            } else {
-                0.0
-            };
-
             dx[base + SPRING] = compression_rate;
             dx[base + UNSPRUNG] = normal - f_z - self.unsprung_mass * self.gravity;
             dx[base + TYRE] = u[ROAD + i] - unsprung_velocity;
@@ -442,7 +434,23 @@ impl ReferenceModel {
                 * normal
                 * self.wheel_radius
                 * (self.wheel_radius * spin / crate::params::ROLLING_RESISTANCE_SPEED).tanh();
-            dx[WHEEL + i] = u[DRIVE + i] - self.wheel_radius * forces.long + brake_torque + rolling;
+            // Brake: stiction by the Karnopp-style law. The other torques on
+            // the wheel, T_w, are held up to the capacity T_c; in the stick
+            // band the friction adds T_c / omega_stick of damping, within
+            // bounds that narrow from +-T_c at rest to the Coulomb torque
+            // T_c sign(omega) at |omega| = 2 omega_stick.
+            let wheel_torque = u[DRIVE + i] - self.wheel_radius * forces.long + rolling;
+            let capacity = self.brake_torque_per_amp * u[BRAKE + i].max(0.0);
+            let brake_torque = if capacity > 0.0 {
+                let ratio = spin / self.stick_speed;
+                let hold = wheel_torque + capacity * ratio;
+                let lo = capacity * (ratio - 1.0).clamp(-1.0, 1.0);
+                let hi = capacity * (ratio + 1.0).clamp(-1.0, 1.0);
+                -hold.max(lo).min(hi)
+            } else {
+                0.0
+            };
+            dx[WHEEL + i] = wheel_torque + brake_torque;
 
             sum_fx += f_x;
             sum_fy += f_y;

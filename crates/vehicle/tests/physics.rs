@@ -331,9 +331,12 @@ fn hard_stop_with_locked_wheels_ends_at_rest() {
             }
             let travel = xs[ix];
             max_x = max_x.max(travel);
-            // The cg may sway back by h times the pitch rebound after the stop.
+            // The cg may sway back by h times the pitch rebound after the
+            // stop: with the wheels held by the brakes' stiction (not
+            // creeping through a regularised law) the whole rebound reaches
+            // the body, 0.21 m measured (0.13 m with the former tanh law).
             assert!(
-                travel > max_x - 0.15,
+                travel > max_x - 0.3,
                 "backed up to {travel} m from {max_x} m at {t} s"
             );
             out_ev.outputs(t, xs, &zeros, &mut y_run);
@@ -371,17 +374,17 @@ fn hard_stop_with_locked_wheels_ends_at_rest() {
     // the car over the road.
     eprintln!("lowest cg speed {min_u} m/s, largest contact slide back {min_contact} m");
     // The regularised slip law is a damper at standstill, so the pitch rebound
-    // lets the contact points creep back a few centimetres (6 cm measured with
-    // Table 1); they never drive backwards.
+    // lets the contact points creep back a few centimetres (3.0 cm measured
+    // with Table 1 and the brakes' stiction; 6.1 cm with the former tanh
+    // brake law); they never drive backwards.
     assert!(
         min_contact > -0.1,
         "a contact point slid back {min_contact} m"
     );
-    // The wheels end at rest too (the creep of the brake law follows the
-    // contact's creep and dies out with it).
+    // The wheels end at rest too: the brakes' stiction holds them.
     for &sp in &spins {
         assert!(
-            (x[sp] / 1.95).abs() < 0.05,
+            (x[sp] / 1.95).abs() < 1e-6,
             "a wheel still spins at {} rad/s",
             x[sp] / 1.95
         );

@@ -16,10 +16,14 @@ use crate::params::VehicleParams;
 /// and adds no state, as the paper says). The pad force, read by an effort
 /// detector, modulates `friction` (MR, [`BrakeFrictionLaw`]), whose single
 /// bond is the port `disc`, to be bonded from the wheel's spin junction.
+/// The signal port `wheel_torque` (N m) carries the sum of the other
+/// torques on that junction (the wheel's `spin_torque`): the friction holds
+/// the wheel against it up to its capacity (stiction).
 pub fn electric_brake(p: &VehicleParams, opts: FragmentOptions) -> Result<BondGraph, BuildError> {
     let b = &p.brake;
     let mut g = BondGraph::new();
     let current = g.signal_port("current", "A")?;
+    let wheel_torque = g.signal_port("wheel_torque", "N m")?;
     let torque = g.gain("motor_torque", "N m", b.motor_torque_constant, current)?;
     let motor = g.mse("motor", torque)?;
     let screw = g.tf("ball_screw", b.ball_screw_gain)?;
@@ -36,7 +40,7 @@ pub fn electric_brake(p: &VehicleParams, opts: FragmentOptions) -> Result<BondGr
     } else {
         ResistorLaw::Nonlinear(Arc::new(NoForce))
     };
-    let friction = g.modulated_resistor("friction", law, &[pad_force])?;
+    let friction = g.modulated_resistor("friction", law, &[pad_force, wheel_torque])?;
     g.expose("disc", friction)?;
     Ok(g)
 }

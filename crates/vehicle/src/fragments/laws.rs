@@ -216,31 +216,99 @@ impl VectorFn for CarcassRates {
     }
 }
 
-/// Brake disc friction: a regularised Coulomb law modulated by the pad
-/// force, T = T_c tanh(omega / omega_stick) with T_c = 2 mu_pad rd
-/// max(F_pad, 0). Flow: wheel spin omega (rad/s); effort: the friction
-/// torque absorbed (N m). Modulation: `[F_pad]` (N).
+/// Brake disc friction with stiction: a Karnopp-style stick-slip law
+/// (Karnopp 1985, "Computer simulation of stick-slip friction in mechanical
+/// dynamic systems") made continuous, modulated by the pad force and by the
+/// other torques on the wheel:
+///
+/// ```text
+/// T_c  = 2 mu_pad rd max(F_pad, 0)                       (capacity, N m)
+/// lo   = T_c clamp(omega / omega_stick - 1, -1, 1)
+/// hi   = T_c clamp(omega / omega_stick + 1, -1, 1)
+/// T    = clamp(T_w + (T_c / omega_stick) omega, lo, hi)
+/// ```
+///
+/// T_w (N m) is the sum of every other torque on the wheel's spin junction
+/// (drive torque, the tyre's torque at the rim, rolling resistance), so the
+/// wheel's momentum obeys p' = T_w - T.
+///
+/// * **Sliding**, |omega| >= 2 omega_stick: lo = hi = T_c sign(omega), the
+///   kinetic Coulomb torque, exactly (the paper's brake law).
+/// * **Stick**, omega = 0: lo = -T_c, hi = T_c, so T = T_w as long as
+///   |T_w| <= T_c: the brake holds the wheel at omega = 0 exactly (static
+///   and kinetic capacity are equal); above T_c the wheel breaks away.
+/// * **Between**, the friction takes the torque that holds the wheel plus a
+///   damping (T_c / omega_stick) omega, within bounds that narrow
+///   continuously from +-T_c at rest to the kinetic torque: an unsaturated
+///   wheel obeys p' = -(T_c / omega_stick) omega and comes to rest
+///   exponentially, time constant Jw omega_stick / T_c.
+///
+/// Every slope is at most T_c / omega_stick, the same as the regularised
+/// law T_c tanh(omega / omega_stick) it replaces, so the stiffness it adds
+/// is unchanged. Flow: wheel spin omega (rad/s); effort: the friction torque
+/// absorbed (N m). Modulation: `[F_pad, T_w]` (N, N m).
 #[derive(Debug, Clone, Copy)]
 pub struct BrakeFrictionLaw {
     /// Torque capacity per newton of pad force, 2 mu_pad rd, m.
     pub torque_per_newton: f64,
-    /// Stick speed omega_stick, rad/s.
+    /// Stick speed omega_stick, rad/s: the stick band's damping is
+    /// T_c / omega_stick, and the torque is the kinetic one from
+    /// 2 omega_stick on.
     pub stick_speed: f64,
+}
+
+impl BrakeFrictionLaw {
+    /// The friction torque absorbed, N m, at spin `omega` (rad/s) with pad
+    /// force `pad_force` (N) and other torques `wheel_torque` (N m) on the
+    /// wheel.
+    #[inline]
+    pub fn torque(&self, omega: f64, pad_force: f64, wheel_torque: f64) -> f64 {
+        stiction_torque(
+            omega,
+            self.torque_per_newton * pad_force.max(0.0),
+            self.stick_speed,
+            wheel_torque,
+        )
+    }
+}
+
+/// The stiction law of [`BrakeFrictionLaw`] for a capacity `capacity` =
+/// T_c >= 0 (N m), stick speed `stick_speed` > 0 (rad/s) and other torques
+/// `wheel_torque` = T_w (N m) at spin `omega` (rad/s): the torque absorbed,
+/// N m.
+///
+/// ```
+/// use bondsim_vehicle::fragments::laws::stiction_torque;
+/// // At rest it holds any load up to the capacity, exactly ...
+/// assert_eq!(stiction_torque(0.0, 300.0, 3.0, -120.0), -120.0);
+/// // ... and breaks away beyond it.
+/// assert_eq!(stiction_torque(0.0, 300.0, 3.0, 500.0), 300.0);
+/// // Sliding (|omega| >= 2 omega_stick) it is Coulomb friction.
+/// assert_eq!(stiction_torque(-10.0, 300.0, 3.0, 1000.0), -300.0);
+/// ```
+#[inline]
+pub fn stiction_torque(omega: f64, capacity: f64, stick_speed: f64, wheel_torque: f64) -> f64 {
+    if capacity == 0.0 {
+        // Pads off the disc: no torque.
+        return 0.0;
+    }
+    let ratio = omega / stick_speed;
+    let lo = capacity * (ratio - 1.0).clamp(-1.0, 1.0);
+    let hi = capacity * (ratio + 1.0).clamp(-1.0, 1.0);
+    // max/min rather than clamp: clamp panics on NaN bounds, and a
+    // non-finite state must reach the validity monitor, not a panic.
+    (wheel_torque + capacity * ratio).max(lo).min(hi)
 }
 
 impl ResistorFn for BrakeFrictionLaw {
     fn effort(&self, omega: f64, m: &[f64]) -> f64 {
-        let capacity = self.torque_per_newton * m[0].max(0.0);
-        if capacity == 0.0 {
-            // Pads off the disc: no torque (and no tanh to evaluate).
-            return 0.0;
-        }
-        capacity * (omega / self.stick_speed).tanh()
+        self.torque(omega, m[0], m[1])
     }
     fn text(&self, arg: &str, m: &[String]) -> String {
+        let capacity = format!("{} * max({}, 0)", self.torque_per_newton, m[0]);
         format!(
-            "{} * max({}, 0) * tanh({arg} / {})",
-            self.torque_per_newton, m[0], self.stick_speed
+            "clamp({} + {capacity} / {} * {arg}, -{capacity}, {capacity})",
+            m[1], self.stick_speed
         )
     }
 }

@@ -6,8 +6,8 @@
 //! |---|---|---|---|
 //! | [`rigid_body`] | `<c>.x`, `<c>.y` (1-junctions, contact-point velocities along body x, y), `<c>.z` (0-junction, vertical corner velocity) | | `u v w roll_rate pitch_rate yaw_rate`, `<c>.force_x`, `<c>.force_y` |
 //! | [`suspension_corner`] | `body` (0-junction, strut force) | `road_velocity`, `actuator_force` | `normal_force`, `compression`, `compression_rate` |
-//! | [`wheel`] | `body_x`, `body_y` (1-junctions), `spin` (1-junction), `steer` (steered only) | `drive_torque`, `normal_force`, steered: `cos_delta`, `sin_delta`, `neg_sin_delta` | `spin_speed`, `slip`, `slip_angle`, `force_long`, `force_lat`, `long_velocity` |
-//! | [`electric_brake`] | `disc` (the friction MR) | `current` | `pad_force` |
+//! | [`wheel`] | `body_x`, `body_y` (1-junctions), `spin` (1-junction), `steer` (steered only) | `drive_torque`, `normal_force`, steered: `cos_delta`, `sin_delta`, `neg_sin_delta` | `spin_speed`, `slip`, `slip_angle`, `force_long`, `force_lat`, `long_velocity`, `spin_torque` (the torques on the spin junction but the inertia's and the brake's) |
+//! | [`electric_brake`] | `disc` (the friction MR) | `current`, `wheel_torque` (the wheel's `spin_torque`) | `pad_force` |
 //! | [`steering`] | `road_wheels` (1-junction, steer rate) | `handwheel_rate`, `motor_current` | `delta`, `steer_rate`, `motor_angle`, `motor_speed`, `cos_delta`, `sin_delta`, `neg_sin_delta` |
 //!
 //! `<c>` is a corner tag, `fl`, `fr`, `rl` or `rr`.

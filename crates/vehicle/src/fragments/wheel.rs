@@ -53,6 +53,10 @@ pub fn wheel(
     let b_spin = g.bond(spin, inertia)?;
     let drive = g.mse("drive", drive_torque)?;
     g.bond(drive, spin)?;
+    // The torques on the spin junction other than the inertia's and the
+    // brake's, for the brake's stiction law: drive + rim (+ rolling
+    // resistance, below).
+    let mut spin_torque_terms = vec![(1.0, drive_torque)];
     // Rolling resistance (only when asked for: the paper has none).
     if p.tyre.rolling_resistance > 0.0 {
         let law = RollingResistanceLaw {
@@ -68,7 +72,10 @@ pub fn wheel(
             ResistorLaw::Nonlinear(Arc::new(law)),
             &[normal_force],
         )?;
-        g.bond(spin, rr)?;
+        let b_rr = g.bond(spin, rr)?;
+        // Drawn out of the junction: its effort is the torque absorbed.
+        let e_rr = g.effort_of("rolling_resistance_torque", "N m", b_rr)?;
+        spin_torque_terms.push((-1.0, e_rr));
     }
 
     let body_x = g.one("body_x")?;
@@ -105,7 +112,11 @@ pub fn wheel(
     let b_long = g.bond_named("long_velocity", heading_long, contact_long)?;
     let rim = g.tf("rim", 1.0 / p.wheel.radius)?;
     g.bond(contact_long, rim.port(1))?;
-    g.bond(rim.port(2), spin)?;
+    let b_rim = g.bond(rim.port(2), spin)?;
+    let e_rim = g.effort_of("rim_torque", "N m", b_rim)?;
+    spin_torque_terms.push((1.0, e_rim));
+    let spin_torque = g.linear("spin_torque", "N m", &spin_torque_terms, 0.0)?;
+    g.expose_signal("spin_torque", spin_torque)?;
 
     let tyre_law = opts.tyre_forces.then(|| tyre.clone());
     let relaxation = Relaxation::new(p);

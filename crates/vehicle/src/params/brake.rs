@@ -10,7 +10,10 @@ use super::rules::{Field, Rule};
 ///
 /// Pad force F_pad = max(Tb i_b / gb, 0) (a negative current retracts the
 /// pads), friction torque capacity T_c = 2 pad_friction rd F_pad (two pad
-/// faces), torque on the wheel T = -T_c tanh(omega / omega_stick).
+/// faces). The friction holds the wheel at rest against the other torques
+/// on it up to T_c and is Coulomb's T_c sign(omega) when sliding (a
+/// Karnopp-style stiction law,
+/// [`BrakeFrictionLaw`](crate::fragments::laws::BrakeFrictionLaw)).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct BrakeParams {
@@ -37,15 +40,20 @@ pub struct BrakeParams {
     /// With the defaults the brake delivers 115 N m per amp; too large a
     /// value locks the wheels at small currents.
     pub pad_friction: f64,
-    /// Stick speed omega_stick of the regularised Coulomb law, rad/s, > 0.
-    /// Default 3.0 (**Decision**: the slope T_c / omega_stick / Jw stays
-    /// below 800 1/s up to 40 A, which leaves room for the tyre's low-speed
-    /// slope within RK4's stability limit at 1 ms).
+    /// Stick speed omega_stick of the stiction law, rad/s, > 0. Default 3.0
+    /// (**Decision**: the slope T_c / omega_stick / Jw stays below 800 1/s
+    /// up to 40 A, within RK4's stability limit at 1 ms).
     ///
-    /// Below it the friction torque falls linearly to zero with the spin, so
-    /// a locked wheel creeps at up to omega_stick atanh(T_ground / T_c).
-    /// Too small a value makes the law steep (slope T_c / omega_stick / Jw)
-    /// and the ODE stiff; too large a value lets a braked wheel creep.
+    /// A held wheel (other torques below T_c) comes to rest with damping
+    /// T_c / omega_stick, time constant Jw omega_stick / T_c (17 ms at 3 A),
+    /// and stays at omega = 0; from 2 omega_stick on the torque is the
+    /// kinetic T_c sign(omega). Too small a value makes the law steep (slope
+    /// T_c / omega_stick / Jw) and the ODE stiff; too large a value slows
+    /// the approach to rest and widens the band (2 omega_stick, 1.9 m/s at
+    /// the rim with the defaults) below which the torque is not yet
+    /// Coulomb's. Plausible 0.01-20 rad/s (`ranges.rs`); RK4 at 1 ms needs
+    /// T_c / (omega_stick Jw) h < 2.78, omega_stick > 0.85 rad/s at 40 A
+    /// (below, use the implicit integrator).
     pub stick_speed: f64,
 }
 

@@ -328,6 +328,7 @@ fn full_model_balances_power() {
             let h = p.body.cg_height;
             let mut sources = 0.0;
             let mut dissipated = 0.0;
+            let mut brake_supplied = 0.0;
             let mut front_lat = 0.0;
             let xs = [
                 p.body.cg_to_front_axle,
@@ -361,9 +362,33 @@ fn full_model_balances_power() {
                 if i < 2 {
                     front_lat += f.lat;
                 }
-                let brake = p.brake_torque_per_amp()
-                    * u[BRAKE + i].max(0.0)
-                    * (omega / p.brake.stick_speed).tanh();
+                // The brake's absorbed torque (stiction law): it holds the
+                // other torques on the wheel up to its capacity.
+                let capacity = p.brake_torque_per_amp() * u[BRAKE + i].max(0.0);
+                let wheel_torque = u[DRIVE + i] - p.wheel.radius * f.long;
+                let ws = p.brake.stick_speed;
+                let brake = if capacity > 0.0 {
+                    let ratio = omega / ws;
+                    (wheel_torque + capacity * ratio).clamp(
+                        capacity * (ratio - 1.0).clamp(-1.0, 1.0),
+                        capacity * (ratio + 1.0).clamp(-1.0, 1.0),
+                    )
+                } else {
+                    0.0
+                };
+                // Sliding (|omega| >= 2 omega_stick) it is Coulomb friction;
+                // from omega_stick on it dissipates; below, it may push along
+                // the spin (a continuous stateless law that holds a load at
+                // rest must), by at most T_c (1 - |omega| / omega_stick).
+                if omega.abs() >= 2.0 * ws {
+                    assert_eq!(brake, capacity * omega.signum());
+                }
+                let supplied = (-brake * omega).max(0.0);
+                assert!(
+                    supplied <= capacity * omega.abs() * (1.0 - omega.abs() / ws).max(0.0) + 1e-9,
+                    "brake supplies {supplied} W at omega {omega}"
+                );
+                brake_supplied += supplied;
                 sources +=
                     normal * u[ROAD + i] + u[SUSPENSION + i] * (v_z - w_u) + u[DRIVE + i] * omega
                         - p.wheel.unsprung_mass * p.environment.gravity * w_u;
@@ -381,7 +406,7 @@ fn full_model_balances_power() {
                 balance.abs() <= 1e-10 * (scale + sources.abs() + dissipated.abs()),
                 "{kind:?}: dH/dt = {rate}, sources {sources}, dissipated {dissipated}"
             );
-            assert!(dissipated >= 0.0);
+            assert!(dissipated + brake_supplied >= 0.0);
         }
     }
 }
@@ -567,7 +592,7 @@ fn steady_cornering_matches_the_bicycle_model() {
     }
 }
 
-/// Braking with the regularised Coulomb brakes brings the car to rest
+/// Braking with the stiction brakes brings the car to rest
 /// without reversing, and it stays at rest. After the stop the body keeps
 /// rocking in its lightly damped pitch and heave modes (bs gives a damping
 /// ratio near 0.1), which moves the cg back and forth by millimetres.
