@@ -1396,6 +1396,18 @@ impl Scenario {
                 .map_err(|e| cx.param("control.brake", e))?;
             period_ok("control.brake", c.brake.period)?;
         }
+        // The pedal through the electric brakes and the brake yaw
+        // controller would both drive `brake_current_<i>`.
+        if c.yaw == YawMode::Brake
+            && let Some(s) = &self.driver.speed
+            && s.brake_current > 0.0
+        {
+            return Err(cx.invalid(
+                "driver.speed.brake_current",
+                "0 with control.yaw = \"brake\" (the brake yaw controller drives the brake currents; use brake_torque for a pedal)",
+                s.brake_current,
+            ));
+        }
         Ok(())
     }
 

@@ -17,7 +17,12 @@ const WHEELS: [&str; 4] = ["fl", "fr", "rl", "rr"];
 /// controller): a total torque demand split front/rear, applied through
 /// the wheels' torque inputs `drive_torque_<i>` as `-T_i tanh(omega_i /
 /// omega_0)` with `omega_0 = stick_speed`, so it opposes the spin and fades
-/// to zero at rest instead of driving the car backwards.
+/// to zero at rest instead of driving the car backwards. That pedal cannot
+/// hold a standing car (its torque vanishes at rest): to brake to rest and
+/// hold, press the car's own brakes instead, `brake_current`, which drives
+/// the electric brakes' motor currents `brake_current_<i>` and so their
+/// stiction law (docs/vehicle-model.md, "Brake"; not with the brake yaw
+/// controller, which drives the same inputs).
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct LongitudinalParams {
@@ -54,6 +59,13 @@ pub struct LongitudinalParams {
     /// Wheel speed over which the friction torque builds up \[rad/s\] (>
     /// 0). Default 0.5. Smaller is closer to Coulomb friction but stiffer.
     pub stick_speed: f64,
+    /// Brake pedal through the car's electric brakes: this motor current
+    /// \[A\] (>= 0) on all four brakes from `brake_from` on, written to the
+    /// plant inputs `brake_current_<i>`. Default 0 (the inputs are left to
+    /// the controllers). With the default brake 3 A is 346 N m per wheel, a
+    /// 0.27 g stop; the brakes' stiction holds the car at rest. Too large
+    /// locks the wheels (25 A is about 1 g).
+    pub brake_current: f64,
     /// Open-loop drive torque per wheel fl, fr, rl, rr \[N m, forward
     /// positive\], added to the speed hold's for the whole run (also after
     /// a throttle release: it is not the throttle). Default 0 each; each
@@ -75,6 +87,7 @@ impl Default for LongitudinalParams {
             brake_from: 0.0,
             brake_front_share: 0.65,
             stick_speed: 0.5,
+            brake_current: 0.0,
             wheel_torque: [0.0; 4],
         }
     }
@@ -113,6 +126,7 @@ impl LongitudinalParams {
         non_negative("brake_torque", self.brake_torque)?;
         non_negative("brake_from", self.brake_from)?;
         positive("stick_speed", self.stick_speed)?;
+        non_negative("brake_current", self.brake_current)?;
         for (k, &t) in self.wheel_torque.iter().enumerate() {
             if !(t.is_finite() && t.abs() <= self.max_torque) {
                 return Err(ParamError::new(
@@ -145,6 +159,8 @@ struct Slots {
     x: usize,
     spin: [usize; 4],
     torque: [usize; 4],
+    /// `brake_current_<i>`, bound only with a `brake_current`.
+    current: [usize; 4],
 }
 
 /// Speed hold (PI on the total wheel torque, anti-windup by conditional
@@ -161,6 +177,7 @@ pub struct Longitudinal {
     last_t: Option<f64>,
     slots: Slots,
     torque: [f64; 4],
+    current: f64,
 }
 
 impl Longitudinal {
@@ -174,6 +191,7 @@ impl Longitudinal {
             last_t: None,
             slots: Slots::default(),
             torque: [0.0; 4],
+            current: 0.0,
         })
     }
 
@@ -197,17 +215,27 @@ impl Longitudinal {
         let i = |n: String| index_of(inputs, &n, SignalKind::Input, "speed driver");
         let mut spin = [0; 4];
         let mut torque = [0; 4];
+        let mut current = [0; 4];
+        let mut claimed = Vec::new();
         for k in 0..4 {
             spin[k] = o(format!("wheel_speed_{}", WHEELS[k]))?;
             torque[k] = i(format!("drive_torque_{}", WHEELS[k]))?;
+            claimed.push(torque[k]);
+        }
+        if self.params.brake_current > 0.0 {
+            for k in 0..4 {
+                current[k] = i(format!("brake_current_{}", WHEELS[k]))?;
+                claimed.push(current[k]);
+            }
         }
         self.slots = Slots {
             u: o("u".into())?,
             x: o("x".into())?,
             spin,
             torque,
+            current,
         };
-        Ok(torque.to_vec())
+        Ok(claimed)
     }
 
     /// Computes the wheel torques to hold from tick `t` \[s\] on, from the
@@ -234,6 +262,11 @@ impl Longitudinal {
         }
         let front = 0.5 * total * p.front_share;
         let rear = 0.5 * total * (1.0 - p.front_share);
+        self.current = if t >= p.brake_from {
+            p.brake_current
+        } else {
+            0.0
+        };
         let braking = t >= p.brake_from && p.brake_torque > 0.0;
         for k in 0..4 {
             let mut torque = if k < 2 { front } else { rear } + p.wheel_torque[k];
@@ -255,6 +288,11 @@ impl Longitudinal {
         for k in 0..4 {
             u[self.slots.torque[k]] = self.torque[k];
         }
+        if self.params.brake_current > 0.0 {
+            for k in 0..4 {
+                u[self.slots.current[k]] = self.current;
+            }
+        }
     }
 
     /// Whether the throttle has been released.
@@ -268,5 +306,6 @@ impl Longitudinal {
         self.released = false;
         self.last_t = None;
         self.torque = [0.0; 4];
+        self.current = 0.0;
     }
 }

@@ -12,7 +12,9 @@
 use bondsim_drive::closed_loop::{simulation, standard_output};
 use bondsim_drive::driver::SteerProfile;
 use bondsim_drive::road::Road;
+use bondsim_drive::scenario::Scenario;
 use bondsim_drive::vehicle_plant::VehiclePlant;
+use bondsim_drive::vehicle_plant::simulation_from_scenario;
 use bondsim_sim::controller::{CmdId, Commands, Controller, Measurements};
 use bondsim_sim::error::SetupError;
 use bondsim_sim::runner::{SensorSuite, SimConfig};
@@ -187,4 +189,76 @@ fn a_steer_step_at_standstill_with_the_brakes_held_does_not_move_the_car() {
         assert!(wheel < 1e-6, "{label}: |omega| {wheel} rad/s");
         assert!(drift.abs() < 1e-5, "{label}: moved {drift} m");
     }
+}
+
+/// The same stop from a scenario file, as `bondsim run` makes it: the pedal
+/// through the electric brakes (`driver.speed.brake_current = 3`), with the
+/// default and the relaxation tyre (`[vehicle.tyre] relaxation = true`).
+/// Stated tolerances as in `a_braked_stop_from_20_m_per_s_ends_at_rest_and_holds`;
+/// the torque pedal (`brake_torque`, a tanh of the sampled wheel speed on
+/// the drive torque) is measured beside it: it has no torque at rest, so it
+/// cannot hold.
+#[test]
+fn a_scenario_braked_to_rest_by_the_pedal_through_the_brakes_holds() {
+    let base = "[sim]\nduration = 25.0\n[initial]\nspeed = 20.0\n[road]\nkind = \"smooth\"\n\
+                [output]\ncolumns = [\"wheel_speed_fl\", \"wheel_speed_fr\", \"wheel_speed_rl\", \"wheel_speed_rr\"]\n";
+    for (extra, label) in [
+        (
+            "[driver.speed]\nbrake_current = 3.0\n",
+            "pedal 3 A, default tyre",
+        ),
+        (
+            "[driver.speed]\nbrake_current = 3.0\n[vehicle.tyre]\nrelaxation = true\n",
+            "pedal 3 A, relaxation tyre",
+        ),
+        (
+            "[driver.speed]\nbrake_torque = 1385.0\nbrake_front_share = 0.5\n",
+            "torque pedal 1385 N m (the same 346 N m per wheel), default tyre",
+        ),
+    ] {
+        let sc = Scenario::parse_str(&format!("{base}{extra}"), "stop.toml").unwrap();
+        let tr = simulation_from_scenario(&sc).unwrap().run(|_| {}).unwrap();
+        let t = tr.column("t").unwrap();
+        let u = tr.column("u").unwrap();
+        let x = tr.column("x").unwrap();
+        let spin: Vec<Vec<f64>> = ["fl", "fr", "rl", "rr"]
+            .iter()
+            .map(|c| tr.column(&format!("wheel_speed_{c}")).unwrap())
+            .collect();
+        let rest = t
+            .iter()
+            .zip(&u)
+            .find(|(_, u)| u.abs() < 0.01)
+            .map(|(t, _)| *t)
+            .expect("the car comes to rest");
+        let held: Vec<usize> = (0..t.len()).filter(|&k| t[k] >= rest + 1.0).collect();
+        let wheel = held
+            .iter()
+            .flat_map(|&k| spin.iter().map(move |s| s[k].abs()))
+            .fold(0.0, f64::max);
+        let last: Vec<usize> = (0..t.len()).filter(|&k| t[k] >= 15.0).collect();
+        let worst = last.iter().map(|&k| u[k].abs()).fold(0.0, f64::max);
+        let drift = x[*last.last().unwrap()] - x[last[0]];
+        eprintln!(
+            "{label}: below 1 cm/s at {rest:.2} s after {:.3} m; wheels |omega| <= {wheel:.1e} rad/s \
+             from {:.2} s; last 10 s: |u| <= {worst:.2e} m/s, cg moved {drift:.2e} m",
+            x[x.len() - 1],
+            rest + 1.0
+        );
+        if label.starts_with("pedal") {
+            assert!(rest < 10.0, "{label}: rest at {rest} s");
+            assert!(wheel < 1e-6, "{label}: a held wheel turns at {wheel} rad/s");
+            assert!(worst < 2e-3, "{label}: |u| {worst} m/s in the last 10 s");
+            assert!(drift.abs() < 5e-4, "{label}: the car crept {drift} m");
+        }
+    }
+    // With the brake yaw controller the pedal through the brakes is an
+    // error naming the key.
+    let err = Scenario::parse_str(
+        &format!("{base}[driver.speed]\nbrake_current = 3.0\n[control]\nyaw = \"brake\"\n"),
+        "stop.toml",
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(err.contains("driver.speed.brake_current"), "{err}");
 }
