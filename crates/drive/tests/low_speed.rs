@@ -262,3 +262,24 @@ fn a_scenario_braked_to_rest_by_the_pedal_through_the_brakes_holds() {
     .to_string();
     assert!(err.contains("driver.speed.brake_current"), "{err}");
 }
+
+/// `driver.speed.brake_current` must be a finite current >= 0: a negative,
+/// NaN or infinite value is an error naming the key and its line.
+#[test]
+fn a_bad_pedal_current_is_an_error_naming_the_key() {
+    for bad in ["-1.0", "nan", "inf"] {
+        let text = format!(
+            "[sim]\nduration = 1.0\n[initial]\nspeed = 5.0\n[driver.speed]\nbrake_current = {bad}\n"
+        );
+        let err = match Scenario::parse_str(&text, "pedal.toml") {
+            Ok(sc) => simulation_from_scenario(&sc)
+                .err()
+                .map(|e| e.to_string())
+                .unwrap_or_default(),
+            Err(e) => e.to_string(),
+        };
+        eprintln!("brake_current = {bad}: {err}");
+        assert!(err.contains("brake_current"), "{bad}: {err}");
+        assert!(err.contains("pedal.toml"), "{bad}: {err}");
+    }
+}
