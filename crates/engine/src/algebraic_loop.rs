@@ -128,7 +128,7 @@ impl Ctx<'_> {
                 Owner::Node(self.g.bonds[b.index()].other(setter))
             }
         } else {
-            Owner::Signal(self.eq.names[q].clone())
+            Owner::Signal(self.eq.name(self.g, q))
         }
     }
 
@@ -328,10 +328,7 @@ fn solve_one(
     }
     let m = tears.len();
     let (resistors, elements, bonds) = ctx.describe(comp);
-    let unknown_names: Vec<String> = tears
-        .iter()
-        .map(|i| ctx.eq.names[comp[*i]].clone())
-        .collect();
+    let unknown_names: Vec<String> = tears.iter().map(|i| ctx.eq.name(ctx.g, comp[*i])).collect();
     if m > MAX_LOOP_UNKNOWNS {
         return Err(ModelError::LoopTooLarge {
             elements: elements.into_iter().take(20).collect(),
@@ -584,7 +581,7 @@ fn strongly_connected(defs: &[Def], seeds: &[Q]) -> Vec<Vec<Q>> {
     let mut stack: Vec<Q> = Vec::new();
     let mut counter = 0u32;
     let mut out = Vec::new();
-    let mut call: Vec<(Q, Vec<Q>, usize)> = Vec::new();
+    let mut call: Vec<(Q, usize)> = Vec::new();
     for &seed in seeds {
         if index[seed] != NEW {
             continue;
@@ -594,11 +591,11 @@ fn strongly_connected(defs: &[Def], seeds: &[Q]) -> Vec<Vec<Q>> {
         counter += 1;
         stack.push(seed);
         on_stack[seed] = true;
-        call.push((seed, defs[seed].deps(), 0));
-        while let Some((q, deps, i)) = call.last_mut() {
+        call.push((seed, 0));
+        while let Some((q, i)) = call.last_mut() {
             let q = *q;
-            if *i < deps.len() {
-                let d = deps[*i];
+            if *i < defs[q].dep_count() {
+                let d = defs[q].dep(*i);
                 *i += 1;
                 if index[d] == NEW {
                     index[d] = counter;
@@ -606,13 +603,13 @@ fn strongly_connected(defs: &[Def], seeds: &[Q]) -> Vec<Vec<Q>> {
                     counter += 1;
                     stack.push(d);
                     on_stack[d] = true;
-                    call.push((d, defs[d].deps(), 0));
+                    call.push((d, 0));
                 } else if on_stack[d] {
                     low[q] = low[q].min(index[d]);
                 }
             } else {
                 call.pop();
-                if let Some((parent, _, _)) = call.last() {
+                if let Some((parent, _)) = call.last() {
                     low[*parent] = low[*parent].min(low[q]);
                 }
                 if low[q] == index[q] {
@@ -624,7 +621,7 @@ fn strongly_connected(defs: &[Def], seeds: &[Q]) -> Vec<Vec<Q>> {
                             break;
                         }
                     }
-                    if comp.len() > 1 || defs[q].deps().contains(&q) {
+                    if comp.len() > 1 || defs[q].deps().any(|d| d == q) {
                         comp.sort_unstable();
                         out.push(comp);
                     }

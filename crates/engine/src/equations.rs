@@ -70,24 +70,45 @@ pub(crate) enum Def {
 }
 
 impl Def {
-    pub(crate) fn deps(&self) -> Vec<Q> {
+    /// How many quantities the definition reads (with repeats).
+    pub(crate) fn dep_count(&self) -> usize {
         match self {
-            Def::Leaf(_) => Vec::new(),
-            Def::Lin(t, _) => t.iter().map(|(_, q)| *q).collect(),
-            Def::Mul(a, b, _) | Def::Div(a, b, _) => vec![*a, *b],
-            Def::Storage { arg, .. } => vec![*arg],
-            Def::Resistor { arg, mods, .. } => {
-                let mut v = vec![*arg];
-                v.extend(mods.iter().copied());
-                v
-            }
-            Def::Func { args, .. } | Def::Component { args, .. } => args.clone(),
-            Def::Field { flows, mods, .. } => {
-                let mut v: Vec<Q> = flows.iter().map(|(_, q)| *q).collect();
-                v.extend(mods.iter().copied());
-                v
-            }
+            Def::Leaf(_) => 0,
+            Def::Lin(t, _) => t.len(),
+            Def::Mul(..) | Def::Div(..) => 2,
+            Def::Storage { .. } => 1,
+            Def::Resistor { mods, .. } => 1 + mods.len(),
+            Def::Func { args, .. } | Def::Component { args, .. } => args.len(),
+            Def::Field { flows, mods, .. } => flows.len() + mods.len(),
         }
+    }
+
+    /// The `i`-th quantity the definition reads (`i < dep_count()`), so
+    /// walks over the dependencies need no list of their own.
+    pub(crate) fn dep(&self, i: usize) -> Q {
+        match self {
+            Def::Leaf(_) => panic!("a leaf reads no quantity"),
+            Def::Lin(t, _) => t[i].1,
+            Def::Mul(a, b, _) | Def::Div(a, b, _) => [*a, *b][i],
+            Def::Storage { arg, .. } => [*arg][i],
+            Def::Resistor { arg, mods, .. } => {
+                if i == 0 {
+                    *arg
+                } else {
+                    mods[i - 1]
+                }
+            }
+            Def::Func { args, .. } | Def::Component { args, .. } => args[i],
+            Def::Field { flows, mods, .. } => match flows.get(i) {
+                Some((_, q)) => *q,
+                None => mods[i - flows.len()],
+            },
+        }
+    }
+
+    /// The quantities the definition reads, in order.
+    pub(crate) fn deps(&self) -> impl Iterator<Item = Q> + '_ {
+        (0..self.dep_count()).map(|i| self.dep(i))
     }
 }
 
@@ -128,8 +149,10 @@ pub struct StateInfo {
 /// The equation set of a causal graph.
 pub(crate) struct EquationSet {
     pub defs: Vec<Def>,
-    pub names: Vec<String>,
+    /// Bonds, then signals, of the graph (quantity names are made from
+    /// the graph on demand: see [`name`](Self::name)).
     pub n_bonds: usize,
+    pub n_signals: usize,
     pub states: Vec<StateInfo>,
     /// Quantity of each state derivative.
     pub dx: Vec<Q>,
@@ -148,6 +171,29 @@ impl EquationSet {
     }
     pub(crate) fn signal(&self, s: SignalId) -> Q {
         2 * self.n_bonds + s.index()
+    }
+
+    /// The name of quantity `q` of the equations derived from `g`:
+    /// `e[bond]`, `f[bond]`, a signal's name, a state's name, or
+    /// `d/dt state`. Made on demand (only printing and error reports ask):
+    /// naming every quantity of a 5000-element graph up front was a tenth
+    /// of compiling it.
+    pub(crate) fn name(&self, g: &BondGraph, q: Q) -> String {
+        let (nb, ns, nx) = (self.n_bonds, self.n_signals, self.states.len());
+        if q < 2 * nb {
+            let b = &g.bonds[q / 2].name;
+            if q.is_multiple_of(2) {
+                format!("e[{b}]")
+            } else {
+                format!("f[{b}]")
+            }
+        } else if q < 2 * nb + ns {
+            g.signals[q - 2 * nb].name.clone()
+        } else if q < 2 * nb + ns + nx {
+            self.states[q - 2 * nb - ns].name.clone()
+        } else {
+            format!("d/dt {}", self.states[q - 2 * nb - ns - nx].name)
+        }
     }
 }
 
@@ -195,17 +241,7 @@ pub(crate) fn derive(g: &BondGraph, c: &Causality) -> Result<EquationSet, ModelE
     let dx_q = |k: usize| 2 * nb + ns + n_states + k;
     let total = 2 * nb + ns + 2 * n_states;
     let mut defs: Vec<Option<Def>> = vec![None; total];
-    let mut names = vec![String::new(); total];
-    for (i, b) in g.bonds.iter().enumerate() {
-        names[2 * i] = format!("e[{}]", b.name);
-        names[2 * i + 1] = format!("f[{}]", b.name);
-    }
-    for (i, s) in g.signals.iter().enumerate() {
-        names[2 * nb + i] = s.name.clone();
-    }
-    for (k, s) in states.iter().enumerate() {
-        names[state_leaf(k)] = s.name.clone();
-        names[dx_q(k)] = format!("d/dt {}", s.name);
+    for k in 0..n_states {
         defs[state_leaf(k)] = Some(Def::Leaf(Leaf::State(k)));
     }
 
@@ -490,8 +526,8 @@ pub(crate) fn derive(g: &BondGraph, c: &Causality) -> Result<EquationSet, ModelE
     let dx = (0..n_states).map(dx_q).collect();
     Ok(EquationSet {
         defs,
-        names,
         n_bonds: nb,
+        n_signals: ns,
         states,
         dx,
         inputs,

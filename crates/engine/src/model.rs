@@ -100,7 +100,7 @@ impl ModelInner {
     /// The all-bonds tape, compiled on first use.
     fn all_tape(&self) -> &Program {
         self.all.get_or_init(|| {
-            program::compile(&self.eq, &all_roots(&self.graph, &self.eq))
+            program::compile(&self.eq, &self.graph, &all_roots(&self.graph, &self.eq))
                 .expect("ordered when the model was compiled")
         })
     }
@@ -185,10 +185,10 @@ impl Model {
         let causality = causality::assign(graph)?;
         let mut eq = equations::derive(graph, &causality)?;
         let loops = algebraic_loop::solve(graph, &causality, &mut eq)?;
-        let rhs = program::compile(&eq, &eq.dx)?;
+        let rhs = program::compile(&eq, graph, &eq.dx)?;
         let out_roots: Vec<usize> = eq.outputs.iter().map(|s| eq.signal(*s)).collect();
-        let out = program::compile(&eq, &out_roots)?;
-        program::order(&eq, &all_roots(graph, &eq))?;
+        let out = program::compile(&eq, graph, &out_roots)?;
+        program::order(&eq, graph, &all_roots(graph, &eq))?;
         let inputs = eq
             .inputs
             .iter()

@@ -2,7 +2,8 @@
 //! element path names. Junction copies (e.g. the common effort of a
 //! 0-junction handed to each bond) are substituted rather than printed.
 
-use crate::equations::{Def, Q};
+use crate::equations::{Def, EquationSet, Q};
+use crate::graph::BondGraph;
 use crate::latex::{break_lines, escape, placeholder, substitute, text_to_latex};
 use crate::model::Model;
 use crate::program;
@@ -37,7 +38,8 @@ fn latex_name(n: &str) -> String {
 }
 
 struct Printer<'a> {
-    names: &'a [String],
+    eq: &'a EquationSet,
+    graph: &'a BondGraph,
     shown: Vec<Option<String>>,
     style: Style,
 }
@@ -45,8 +47,8 @@ struct Printer<'a> {
 impl Printer<'_> {
     fn show(&self, q: Q) -> String {
         self.shown[q].clone().unwrap_or_else(|| match self.style {
-            Style::Text => self.names[q].clone(),
-            Style::Latex => latex_name(&self.names[q]),
+            Style::Text => self.eq.name(self.graph, q),
+            Style::Latex => latex_name(&self.eq.name(self.graph, q)),
         })
     }
 
@@ -238,9 +240,11 @@ impl Model {
         let eq = &self.inner.eq;
         let mut roots = eq.dx.clone();
         roots.extend(eq.outputs.iter().map(|s| eq.signal(*s)));
-        let order = program::order(eq, &roots).unwrap_or_default();
+        let graph = &self.inner.graph;
+        let order = program::order(eq, graph, &roots).unwrap_or_default();
         let mut p = Printer {
-            names: &eq.names,
+            eq,
+            graph,
             shown: vec![None; eq.defs.len()],
             style,
         };
@@ -270,15 +274,16 @@ impl Model {
             }
             let rhs = p.expr(d);
             let lhs = if is_dx {
-                let state = eq.names[q].trim_start_matches("d/dt ").to_string();
+                let name = eq.name(graph, q);
+                let state = name.trim_start_matches("d/dt ").to_string();
                 match style {
                     Style::Text => format!("d/dt {state}"),
                     Style::Latex => format!("\\dot{{{}}}", latex_name(&state)),
                 }
             } else {
                 match style {
-                    Style::Text => eq.names[q].clone(),
-                    Style::Latex => latex_name(&eq.names[q]),
+                    Style::Text => eq.name(graph, q),
+                    Style::Latex => latex_name(&eq.name(graph, q)),
                 }
             };
             if lhs != rhs {

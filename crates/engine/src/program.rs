@@ -15,6 +15,7 @@ use std::sync::Arc;
 
 use crate::equations::{Def, EquationSet, Leaf, Q};
 use crate::error::ModelError;
+use crate::graph::BondGraph;
 use crate::law::{RFieldFn, ResistorFn, SignalFn, StorageFn, VectorFn};
 
 #[derive(Clone, Copy, Debug)]
@@ -93,21 +94,24 @@ pub(crate) struct Program {
     pub n_inputs: usize,
 }
 
-type LinComb = (Vec<(u32, f64)>, f64);
-
-fn add_scaled(acc: &mut Vec<(u32, f64)>, c: &mut f64, lc: &LinComb, k: f64) {
-    acc.extend(lc.0.iter().map(|(r, v)| (*r, k * v)));
-    *c += k * lc.1;
+/// A linear combination `c + sum k * r[reg]` whose terms are the slice
+/// `start..start + len` of the compiler's term pool (sorted by register,
+/// no zero coefficient). One pool for every quantity instead of a vector
+/// each: compiling a 5000-element graph made three allocations a quantity.
+#[derive(Clone, Copy)]
+struct LinComb {
+    start: u32,
+    len: u32,
+    c: f64,
 }
 
-/// Sums the terms of each register, in the order they were added (as a
-/// map accumulating `0.0 + t1 + t2 ...` would), sorted by register, zero
-/// sums left out.
-fn merge_terms(mut acc: Vec<(u32, f64)>) -> Vec<(u32, f64)> {
+/// Sums the terms of each register of `acc` into `out`, in the order they
+/// were added (as a map accumulating `0.0 + t1 + t2 ...` would), sorted by
+/// register, zero sums left out.
+fn merge_terms(acc: &mut [(u32, f64)], out: &mut Vec<(u32, f64)>) {
     // Stable: the terms of one register keep their order, so the sums are
     // bit for bit those of accumulating in term order.
     acc.sort_by_key(|(r, _)| *r);
-    let mut out: Vec<(u32, f64)> = Vec::with_capacity(acc.len());
     let mut i = 0;
     while i < acc.len() {
         let r = acc[i].0;
@@ -120,14 +124,18 @@ fn merge_terms(mut acc: Vec<(u32, f64)>) -> Vec<(u32, f64)> {
             out.push((r, x));
         }
     }
-    out
 }
 
 struct Compiler<'a> {
     eq: &'a EquationSet,
     n_states: usize,
     n_inputs: usize,
+    /// The linear combination of basis registers each visited quantity is.
     lc: Vec<Option<LinComb>>,
+    /// The terms of every `lc` (append-only).
+    pool: Vec<(u32, f64)>,
+    /// Scratch for summing a definition's terms.
+    acc: Vec<(u32, f64)>,
     materialized: Vec<Option<u32>>,
     /// First output register of each R field already evaluated.
     fields: HashMap<usize, u32>,
@@ -151,28 +159,34 @@ impl<'a> Compiler<'a> {
         r
     }
 
-    fn emit_lin(&mut self, lc: &LinComb) -> u32 {
-        if lc.0.len() == 1 && lc.0[0].1 == 1.0 && lc.1 == 0.0 {
-            return lc.0[0].0;
+    fn terms(&self, lc: LinComb) -> &[(u32, f64)] {
+        &self.pool[lc.start as usize..(lc.start + lc.len) as usize]
+    }
+
+    fn emit_lin(&mut self, lc: LinComb) -> u32 {
+        let terms = &self.pool[lc.start as usize..(lc.start + lc.len) as usize];
+        if terms.len() == 1 && terms[0].1 == 1.0 && lc.c == 0.0 {
+            return terms[0].0;
         }
         // The same combination is often needed by several elements (the
         // common flow of a junction feeding several two-ports): emit it once.
         let key: (Vec<(u32, u64)>, u64) = (
-            lc.0.iter().map(|(r, v)| (*r, v.to_bits())).collect(),
-            lc.1.to_bits(),
+            terms.iter().map(|(r, v)| (*r, v.to_bits())).collect(),
+            lc.c.to_bits(),
         );
         if let Some(r) = self.emitted.get(&key) {
             return *r;
         }
-        let dst = self.new_reg();
+        let dst = self.p.n_regs as u32;
+        self.p.n_regs += 1;
         self.emitted.insert(key, dst);
         let start = self.p.lin.len() as u32;
-        self.p.lin.extend(lc.0.iter().copied());
+        self.p.lin.extend_from_slice(terms);
         self.p.ops.push(Op::Lin {
             dst,
             start,
-            len: lc.0.len() as u32,
-            c: lc.1,
+            len: lc.len,
+            c: lc.c,
         });
         dst
     }
@@ -181,10 +195,8 @@ impl<'a> Compiler<'a> {
         if let Some(r) = self.materialized[q] {
             return r;
         }
-        // Taken out and put back: emit_lin does not read `lc`.
-        let lc = self.lc[q].take().expect("ordered before use");
-        let r = self.emit_lin(&lc);
-        self.lc[q] = Some(lc);
+        let lc = self.lc[q].expect("ordered before use");
+        let r = self.emit_lin(lc);
         self.materialized[q] = Some(r);
         r
     }
@@ -196,23 +208,30 @@ impl<'a> Compiler<'a> {
         if let Some(r) = self.materialized[q] {
             return (r, 1.0);
         }
-        let lc = self.lc[q].as_ref().expect("ordered before use");
-        if lc.0.len() == 1 && lc.1 == 0.0 {
-            return (lc.0[0].0, lc.0[0].1);
+        let lc = self.lc[q].expect("ordered before use");
+        if lc.len == 1 && lc.c == 0.0 {
+            return self.pool[lc.start as usize];
         }
         (self.reg_of(q), 1.0)
     }
 
     fn basis(&mut self, q: Q, r: u32) {
-        self.lc[q] = Some((vec![(r, 1.0)], 0.0));
+        let start = self.pool.len() as u32;
+        self.pool.push((r, 1.0));
+        self.lc[q] = Some(LinComb {
+            start,
+            len: 1,
+            c: 0.0,
+        });
         self.materialized[q] = Some(r);
     }
 
     fn visit(&mut self, q: Q) {
-        let def = self.eq.defs[q].clone();
-        match def {
+        // Borrowed from the equation set, not from `self`.
+        let eq = self.eq;
+        match &eq.defs[q] {
             Def::Leaf(l) => {
-                let r = match l {
+                let r = match *l {
                     Leaf::Time => 0,
                     Leaf::State(k) => 1 + k as u32,
                     Leaf::Input(j) => 1 + (self.n_states + j) as u32,
@@ -220,15 +239,23 @@ impl<'a> Compiler<'a> {
                 self.basis(q, r);
             }
             Def::Lin(terms, c) => {
-                let mut acc: Vec<(u32, f64)> = Vec::new();
-                let mut cc = c;
-                for (k, t) in terms {
-                    let lc = self.lc[t].as_ref().expect("ordered");
-                    add_scaled(&mut acc, &mut cc, lc, k);
+                let mut acc = std::mem::take(&mut self.acc);
+                acc.clear();
+                let mut cc = *c;
+                for &(k, t) in terms {
+                    let lc = self.lc[t].expect("ordered");
+                    acc.extend(self.terms(lc).iter().map(|(r, v)| (*r, k * v)));
+                    cc += k * lc.c;
                 }
-                let v = merge_terms(acc);
-                let n_terms = v.len();
-                self.lc[q] = Some((v, cc));
+                let start = self.pool.len() as u32;
+                merge_terms(&mut acc, &mut self.pool);
+                self.acc = acc;
+                let n_terms = self.pool.len() - start as usize;
+                self.lc[q] = Some(LinComb {
+                    start,
+                    len: n_terms as u32,
+                    c: cc,
+                });
                 // A combination of several terms that several consumers use
                 // (a junction's common effort feeding the body's force and
                 // moment sums, say) is cheaper computed once than expanded
@@ -243,9 +270,9 @@ impl<'a> Compiler<'a> {
                 }
             }
             Def::Mul(a, b, k) | Def::Div(a, b, k) => {
-                let is_mul = matches!(self.eq.defs[q], Def::Mul(..));
-                let (ra, ca) = self.scaled_reg(a);
-                let (rb, cb) = self.scaled_reg(b);
+                let is_mul = matches!(eq.defs[q], Def::Mul(..));
+                let (ra, ca) = self.scaled_reg(*a);
+                let (rb, cb) = self.scaled_reg(*b);
                 let k = if is_mul { k * ca * cb } else { k * ca / cb };
                 let key = (is_mul, ra, rb, k.to_bits());
                 if let Some(r) = self.products.get(&key) {
@@ -273,11 +300,16 @@ impl<'a> Compiler<'a> {
                 self.basis(q, dst);
             }
             Def::Storage { law, arg, k, .. } => {
-                let x = self.reg_of(arg);
+                let x = self.reg_of(*arg);
                 let dst = self.new_reg();
                 let id = self.p.storage_laws.len() as u32;
-                self.p.storage_laws.push(law);
-                self.p.ops.push(Op::Storage { dst, law: id, x, k });
+                self.p.storage_laws.push(law.clone());
+                self.p.ops.push(Op::Storage {
+                    dst,
+                    law: id,
+                    x,
+                    k: *k,
+                });
                 self.basis(q, dst);
             }
             Def::Resistor {
@@ -289,24 +321,26 @@ impl<'a> Compiler<'a> {
                 conductance,
                 ..
             } => {
-                let (ra, ca) = self.scaled_reg(arg);
+                let (ra, ca) = self.scaled_reg(*arg);
                 let arg_k = arg_k * ca;
-                let regs: Vec<u32> = mods.iter().map(|m| self.reg_of(*m)).collect();
                 let start = self.p.args.len() as u32;
-                self.p.args.extend(&regs);
-                self.p.max_args = self.p.max_args.max(regs.len());
+                for m in mods {
+                    let r = self.reg_of(*m);
+                    self.p.args.push(r);
+                }
+                self.p.max_args = self.p.max_args.max(mods.len());
                 let dst = self.new_reg();
                 let id = self.p.resistor_laws.len() as u32;
-                self.p.resistor_laws.push(law);
+                self.p.resistor_laws.push(law.clone());
                 self.p.ops.push(Op::Resistor {
                     dst,
                     law: id,
                     arg: ra,
                     arg_k,
-                    out_k,
+                    out_k: *out_k,
                     start,
-                    len: regs.len() as u32,
-                    conductance,
+                    len: mods.len() as u32,
+                    conductance: *conductance,
                 });
                 self.basis(q, dst);
             }
@@ -321,13 +355,21 @@ impl<'a> Compiler<'a> {
                     Some(b) => *b,
                     None => {
                         let mut regs: Vec<u32> = Vec::new();
-                        for (s, q) in &flows {
-                            let lc = self.lc[*q].clone().expect("ordered");
-                            let scaled: LinComb =
-                                (lc.0.iter().map(|(r, v)| (*r, v * s)).collect(), lc.1 * s);
-                            regs.push(self.emit_lin(&scaled));
+                        for (s, q) in flows {
+                            let lc = self.lc[*q].expect("ordered");
+                            let start = self.pool.len() as u32;
+                            for i in lc.start..lc.start + lc.len {
+                                let (r, v) = self.pool[i as usize];
+                                self.pool.push((r, v * s));
+                            }
+                            let scaled = LinComb {
+                                start,
+                                len: lc.len,
+                                c: lc.c * s,
+                            };
+                            regs.push(self.emit_lin(scaled));
                         }
-                        for m in &mods {
+                        for m in mods {
                             regs.push(self.reg_of(*m));
                         }
                         let start = self.p.args.len() as u32;
@@ -337,7 +379,7 @@ impl<'a> Compiler<'a> {
                         let dst = self.p.n_regs as u32;
                         self.p.n_regs += n;
                         let id = self.p.fields.len() as u32;
-                        self.p.fields.push(law);
+                        self.p.fields.push(law.clone());
                         self.p.ops.push(Op::Field {
                             dst,
                             law: id,
@@ -349,13 +391,13 @@ impl<'a> Compiler<'a> {
                         dst
                     }
                 };
-                self.basis(q, base + port as u32);
+                self.basis(q, base + *port as u32);
             }
             Def::Component { f, args, index } => {
                 let regs: Vec<u32> = args.iter().map(|m| self.reg_of(*m)).collect();
                 // Identity of the block: the shared function object and its
                 // arguments (the map is only looked up, never iterated).
-                let key = (Arc::as_ptr(&f) as *const () as usize, regs.clone());
+                let key = (Arc::as_ptr(f) as *const () as usize, regs.clone());
                 let base = match self.vectors.get(&key) {
                     Some(b) => *b,
                     None => {
@@ -366,7 +408,7 @@ impl<'a> Compiler<'a> {
                         let dst = self.p.n_regs as u32;
                         self.p.n_regs += n;
                         let id = self.p.vector_fns.len() as u32;
-                        self.p.vector_fns.push(f);
+                        self.p.vector_fns.push(f.clone());
                         self.p.ops.push(Op::Vector {
                             dst,
                             f: id,
@@ -378,21 +420,23 @@ impl<'a> Compiler<'a> {
                         dst
                     }
                 };
-                self.basis(q, base + index as u32);
+                self.basis(q, base + *index as u32);
             }
             Def::Func { f, args } => {
-                let regs: Vec<u32> = args.iter().map(|m| self.reg_of(*m)).collect();
                 let start = self.p.args.len() as u32;
-                self.p.args.extend(&regs);
-                self.p.max_args = self.p.max_args.max(regs.len());
+                for m in args {
+                    let r = self.reg_of(*m);
+                    self.p.args.push(r);
+                }
+                self.p.max_args = self.p.max_args.max(args.len());
                 let dst = self.new_reg();
                 let id = self.p.fns.len() as u32;
-                self.p.fns.push(f);
+                self.p.fns.push(f.clone());
                 self.p.ops.push(Op::Func {
                     dst,
                     f: id,
                     start,
-                    len: regs.len() as u32,
+                    len: args.len() as u32,
                 });
                 self.basis(q, dst);
             }
@@ -401,8 +445,8 @@ impl<'a> Compiler<'a> {
 }
 
 /// Orders the quantities `roots` depend on (dependencies first), or reports
-/// a cycle by name.
-pub(crate) fn order(eq: &EquationSet, roots: &[Q]) -> Result<Vec<Q>, ModelError> {
+/// a cycle by name (names from `g`, the graph the equations came from).
+pub(crate) fn order(eq: &EquationSet, g: &BondGraph, roots: &[Q]) -> Result<Vec<Q>, ModelError> {
     #[derive(Clone, Copy, PartialEq)]
     enum Mark {
         New,
@@ -411,33 +455,31 @@ pub(crate) fn order(eq: &EquationSet, roots: &[Q]) -> Result<Vec<Q>, ModelError>
     }
     let n = eq.defs.len();
     let mut mark = vec![Mark::New; n];
-    let mut out = Vec::new();
+    let mut out = Vec::with_capacity(n);
     // Iterative DFS: (quantity, next dependency index).
-    let mut stack: Vec<(Q, usize, Vec<Q>)> = Vec::new();
+    let mut stack: Vec<(Q, usize)> = Vec::new();
     for &root in roots {
         if mark[root] != Mark::New {
             continue;
         }
         mark[root] = Mark::Open;
-        stack.push((root, 0, eq.defs[root].deps()));
-        while let Some((q, i, deps)) = stack.last_mut() {
-            if *i < deps.len() {
-                let d = deps[*i];
+        stack.push((root, 0));
+        while let Some((q, i)) = stack.last_mut() {
+            let def = &eq.defs[*q];
+            if *i < def.dep_count() {
+                let d = def.dep(*i);
                 *i += 1;
                 match mark[d] {
                     Mark::New => {
                         mark[d] = Mark::Open;
-                        let dd = eq.defs[d].deps();
-                        stack.push((d, 0, dd));
+                        stack.push((d, 0));
                     }
                     Mark::Open => {
                         // A cycle: the open path from d to the top.
-                        let pos = stack.iter().position(|(x, _, _)| *x == d).unwrap_or(0);
-                        let mut names: Vec<String> = stack[pos..]
-                            .iter()
-                            .map(|(x, _, _)| eq.names[*x].clone())
-                            .collect();
-                        names.push(eq.names[d].clone());
+                        let pos = stack.iter().position(|(x, _)| *x == d).unwrap_or(0);
+                        let mut names: Vec<String> =
+                            stack[pos..].iter().map(|(x, _)| eq.name(g, *x)).collect();
+                        names.push(eq.name(g, d));
                         return Err(ModelError::SignalLoop { names });
                     }
                     Mark::Done => {}
@@ -453,11 +495,11 @@ pub(crate) fn order(eq: &EquationSet, roots: &[Q]) -> Result<Vec<Q>, ModelError>
     Ok(out)
 }
 
-/// Compiles the tape computing `roots`.
-pub(crate) fn compile(eq: &EquationSet, roots: &[Q]) -> Result<Program, ModelError> {
+/// Compiles the tape computing `roots` (of the equations derived from `g`).
+pub(crate) fn compile(eq: &EquationSet, g: &BondGraph, roots: &[Q]) -> Result<Program, ModelError> {
     let n_states = eq.states.len();
     let n_inputs = eq.inputs.len();
-    let ordered = order(eq, roots)?;
+    let ordered = order(eq, g, roots)?;
     // Effective use counts, in reverse evaluation order: a single-term
     // linear definition passes its own uses on to its source.
     let mut uses = vec![0usize; eq.defs.len()];
@@ -480,6 +522,8 @@ pub(crate) fn compile(eq: &EquationSet, roots: &[Q]) -> Result<Program, ModelErr
         n_states,
         n_inputs,
         lc: vec![None; eq.defs.len()],
+        pool: Vec::with_capacity(2 * eq.defs.len()),
+        acc: Vec::new(),
         materialized: vec![None; eq.defs.len()],
         fields: HashMap::default(),
         emitted: HashMap::default(),
