@@ -43,6 +43,7 @@ mod build;
 mod element;
 mod error;
 mod params;
+mod scan;
 mod spec;
 mod walk;
 
@@ -105,9 +106,10 @@ impl ModelFile {
             text,
             lines: &lines,
         };
-        // The fast path reads files that load; whatever it does not take
-        // goes through serde, whose messages are the ones reported.
-        let spec: FileSpec = match walk::file_spec(text) {
+        // The fast paths read files that load (the scanner the plain
+        // layout, the tree walk any shape); whatever they do not take goes
+        // through serde, whose messages are the ones reported.
+        let spec: FileSpec = match scan::file_spec(text).or_else(|| walk::file_spec(text)) {
             Some(spec) => spec,
             None => toml::from_str(text).map_err(|e| {
                 // serde reports the alphabetically first unknown key, and
