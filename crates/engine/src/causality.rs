@@ -105,7 +105,6 @@ impl Causality {
 
 struct Assigner<'g> {
     g: &'g BondGraph,
-    adj: Vec<Vec<BondId>>,
     effort_from: Vec<Option<End>>,
     reasons: Vec<Option<Reason>>,
     queue: Vec<BondId>,
@@ -239,7 +238,9 @@ impl<'g> Assigner<'g> {
     fn apply_rule(&mut self, node: NodeId, trigger: BondId) -> Result<(), ModelError> {
         let g = self.g;
         let reason = Reason::Propagated { node, by: trigger };
-        let adj = self.adj[node.index()].clone();
+        // The graph's own adjacency lists (borrowed from the graph, not
+        // from `self`: no copy per rule).
+        let adj = g.adjacent(node.index());
         match &g.nodes[node.index()].kind {
             ElementKind::Zero | ElementKind::One => {
                 // For a 0-junction the special bond imposes effort on the
@@ -251,16 +252,23 @@ impl<'g> Assigner<'g> {
                     s.node_sets_effort(x, node)
                         .map(|sets| sets == special_is_junction_setting)
                 };
-                let specials: Vec<BondId> = adj
+                // The special bond, if one is set (counted, not collected:
+                // this runs for every bond settled).
+                let mut specials = adj
                     .iter()
                     .copied()
-                    .filter(|x| is_special(self, *x) == Some(true))
-                    .collect();
-                if specials.len() > 1 {
+                    .filter(|x| is_special(self, *x) == Some(true));
+                let (first, more) = (specials.next(), specials.next().is_some());
+                if more {
+                    let specials: Vec<BondId> = adj
+                        .iter()
+                        .copied()
+                        .filter(|x| is_special(self, *x) == Some(true))
+                        .collect();
                     return Err(self.conflict(node, &specials, false));
                 }
-                if let Some(&k) = specials.first() {
-                    for &x in &adj {
+                if let Some(k) = first {
+                    for &x in adj {
                         if x != k {
                             self.require(
                                 x,
@@ -272,17 +280,17 @@ impl<'g> Assigner<'g> {
                         }
                     }
                 } else {
-                    let open: Vec<BondId> = adj
+                    let mut open = adj
                         .iter()
                         .copied()
-                        .filter(|x| self.effort_from[x.index()].is_none())
-                        .collect();
-                    if open.len() == 1 {
-                        self.require(open[0], node, special_is_junction_setting, reason, &[])?;
-                    } else if open.is_empty() && !adj.is_empty() {
+                        .filter(|x| self.effort_from[x.index()].is_none());
+                    let (first, more) = (open.next(), open.next().is_some());
+                    if let (Some(b), false) = (first, more) {
+                        self.require(b, node, special_is_junction_setting, reason, &[])?;
+                    } else if first.is_none() && !adj.is_empty() {
                         // Every bond is ordinary: no bond fixes the junction's
                         // common variable.
-                        return Err(self.conflict(node, &adj, false));
+                        return Err(self.conflict(node, adj, false));
                     }
                 }
             }
@@ -308,15 +316,8 @@ impl<'g> Assigner<'g> {
 /// The outcome of causality assignment: either all-integral causality, or
 /// the first problem found.
 pub fn assign(g: &BondGraph) -> Result<Causality, ModelError> {
-    let n = g.nodes.len();
-    let mut adj = vec![Vec::new(); n];
-    for (i, b) in g.bonds.iter().enumerate() {
-        adj[b.from.index()].push(BondId::from_index(i));
-        adj[b.to.index()].push(BondId::from_index(i));
-    }
     let mut a = Assigner {
         g,
-        adj,
         effort_from: vec![None; g.bonds.len()],
         reasons: vec![None; g.bonds.len()],
         queue: Vec::new(),
@@ -341,7 +342,7 @@ pub fn assign(g: &BondGraph) -> Result<Causality, ModelError> {
             ElementKind::Sf(_) => false,
             _ => continue,
         };
-        if let Some(&b) = a.adj[i].first() {
+        if let Some(&b) = g.adjacent(i).first() {
             a.require(b, node, sets, Reason::Source(node), &[])?;
             a.propagate()?;
         }
@@ -355,7 +356,7 @@ pub fn assign(g: &BondGraph) -> Result<Causality, ModelError> {
             ElementKind::I(_) => false,
             _ => continue,
         };
-        if let Some(&b) = a.adj[i].first()
+        if let Some(&b) = g.adjacent(i).first()
             && a.effort_from[b.index()].is_none()
         {
             a.require(b, node, sets, Reason::Storage(node), &[])?;
@@ -370,7 +371,7 @@ pub fn assign(g: &BondGraph) -> Result<Causality, ModelError> {
             ElementKind::I(_) => false,
             _ => continue,
         };
-        if let Some(&b) = a.adj[i].first()
+        if let Some(&b) = g.adjacent(i).first()
             && a.node_sets_effort(b, node) != Some(want)
         {
             derivative.push((node, b));
@@ -392,7 +393,7 @@ pub fn assign(g: &BondGraph) -> Result<Causality, ModelError> {
         let ElementKind::R { law, .. } = &el.kind else {
             continue;
         };
-        if let Some(&b) = a.adj[i].first()
+        if let Some(&b) = g.adjacent(i).first()
             && a.effort_from[b.index()].is_none()
         {
             let sets = law.form() != ResistorForm::Conductance;
@@ -420,9 +421,9 @@ pub fn assign(g: &BondGraph) -> Result<Causality, ModelError> {
         if !matches!(el.kind, ElementKind::RField { .. }) {
             continue;
         }
-        let bonds = a.adj[i].clone();
+        let bonds = g.adjacent(i);
         let mut any = false;
-        for b in bonds {
+        for &b in bonds {
             if a.effort_from[b.index()].is_none() {
                 let before = a.log.len();
                 a.require(b, node, true, Reason::Resistor(node), &[])?;
@@ -468,7 +469,7 @@ pub fn assign(g: &BondGraph) -> Result<Causality, ModelError> {
     for (i, el) in g.nodes.iter().enumerate() {
         let node = NodeId::from_index(i);
         if let ElementKind::RField { .. } = el.kind {
-            if a.adj[i]
+            if g.adjacent(i)
                 .iter()
                 .any(|b| a.node_sets_effort(*b, node) != Some(true))
             {
@@ -485,7 +486,7 @@ pub fn assign(g: &BondGraph) -> Result<Causality, ModelError> {
         let ElementKind::R { law, .. } = &el.kind else {
             continue;
         };
-        if let Some(&b) = a.adj[i].first() {
+        if let Some(&b) = g.adjacent(i).first() {
             let sets = a.node_sets_effort(b, node) == Some(true);
             let unsupported = matches!(
                 (law.form(), sets),

@@ -313,18 +313,15 @@ pub(crate) fn derive(g: &BondGraph, c: &Causality) -> Result<EquationSet, ModelE
     }
 
     // Elements.
-    let mut adj: Vec<Vec<BondId>> = vec![Vec::new(); g.nodes.len()];
-    for (i, b) in g.bonds.iter().enumerate() {
-        adj[b.from.index()].push(BondId::from_index(i));
-        adj[b.to.index()].push(BondId::from_index(i));
-    }
+    // The graph's adjacency lists (bonds at each node in insertion order).
+    let adj = |i: usize| g.adjacent(i);
     for (i, el) in g.nodes.iter().enumerate() {
         let node = NodeId::from_index(i);
         let sets_effort = |b: BondId| c.effort_setter(g, b) == node;
         let s_of = |b: BondId| g.bonds[b.index()].sign_at(node);
         match &el.kind {
             ElementKind::Se(m) => {
-                let b = adj[i][0];
+                let b = adj(i)[0];
                 let d = match modq(m) {
                     Ok(q) => Def::Lin(vec![(1.0, q)], 0.0),
                     Err(v) => Def::Lin(Vec::new(), v),
@@ -332,7 +329,7 @@ pub(crate) fn derive(g: &BondGraph, c: &Causality) -> Result<EquationSet, ModelE
                 set(e(b), d, &mut defs);
             }
             ElementKind::Sf(m) => {
-                let b = adj[i][0];
+                let b = adj(i)[0];
                 let s = s_of(b);
                 let d = match modq(m) {
                     Ok(q) => Def::Lin(vec![(-s, q)], 0.0),
@@ -341,7 +338,7 @@ pub(crate) fn derive(g: &BondGraph, c: &Causality) -> Result<EquationSet, ModelE
                 set(f(b), d, &mut defs);
             }
             ElementKind::C(law) => {
-                let b = adj[i][0];
+                let b = adj(i)[0];
                 let k = state_of_node[i];
                 let d = match law {
                     StorageLaw::Linear(kk) => Def::Lin(vec![(*kk, state_leaf(k))], 0.0),
@@ -355,7 +352,7 @@ pub(crate) fn derive(g: &BondGraph, c: &Causality) -> Result<EquationSet, ModelE
                 set(dx_q(k), Def::Lin(vec![(s_of(b), f(b))], 0.0), &mut defs);
             }
             ElementKind::I(law) => {
-                let b = adj[i][0];
+                let b = adj(i)[0];
                 let k = state_of_node[i];
                 let s = s_of(b);
                 let d = match law {
@@ -370,7 +367,7 @@ pub(crate) fn derive(g: &BondGraph, c: &Causality) -> Result<EquationSet, ModelE
                 set(dx_q(k), Def::Lin(vec![(1.0, e(b))], 0.0), &mut defs);
             }
             ElementKind::R { law, modulation } => {
-                let b = adj[i][0];
+                let b = adj(i)[0];
                 let s = s_of(b);
                 let mods: Vec<Q> = modulation.iter().map(|m| sig(*m)).collect();
                 if sets_effort(b) {
@@ -408,7 +405,7 @@ pub(crate) fn derive(g: &BondGraph, c: &Causality) -> Result<EquationSet, ModelE
                 let n = law.ports();
                 let mut bonds = Vec::with_capacity(n);
                 for k in 1..=n as u8 {
-                    let b = adj[i]
+                    let b = adj(i)
                         .iter()
                         .copied()
                         .find(|b| g.bonds[b.index()].port_at(node) == Some(k))
@@ -432,7 +429,7 @@ pub(crate) fn derive(g: &BondGraph, c: &Causality) -> Result<EquationSet, ModelE
                 }
             }
             ElementKind::Tf(m) => {
-                let (b1, b2) = two_ports(g, node, &adj[i]);
+                let (b1, b2) = two_ports(g, node, adj(i));
                 let (s1, s2) = (s_of(b1), s_of(b2));
                 // Element-side flows phi_k = s_k f_k: phi2 = -n phi1, e1 = n e2.
                 if sets_effort(b2) {
@@ -462,7 +459,7 @@ pub(crate) fn derive(g: &BondGraph, c: &Causality) -> Result<EquationSet, ModelE
                 }
             }
             ElementKind::Gy(m) => {
-                let (b1, b2) = two_ports(g, node, &adj[i]);
+                let (b1, b2) = two_ports(g, node, adj(i));
                 let (s1, s2) = (s_of(b1), s_of(b2));
                 // e1 = -r phi2, e2 = r phi1.
                 if sets_effort(b1) {
@@ -494,7 +491,7 @@ pub(crate) fn derive(g: &BondGraph, c: &Causality) -> Result<EquationSet, ModelE
                 let zero = matches!(el.kind, ElementKind::Zero);
                 // The special bond: for 0 the one imposing effort on the
                 // junction; for 1 the one whose flow the junction receives.
-                let k = adj[i]
+                let k = adj(i)
                     .iter()
                     .copied()
                     .find(|b| sets_effort(*b) != zero)
@@ -508,7 +505,7 @@ pub(crate) fn derive(g: &BondGraph, c: &Causality) -> Result<EquationSet, ModelE
                     (|b| 2 * b.index() + 1, |b| 2 * b.index())
                 };
                 let mut terms = Vec::new();
-                for &b in &adj[i] {
+                for &b in adj(i) {
                     if b != k {
                         set(common(b), Def::Lin(vec![(1.0, common(k))], 0.0), &mut defs);
                         terms.push((-sk * s_of(b), summed(b)));

@@ -519,6 +519,11 @@ impl BondGraph {
         }
     }
 
+    /// The bonds at the node of index `node`, in insertion order.
+    pub(crate) fn adjacent(&self, node: usize) -> &[BondId] {
+        &self.adjacency[node]
+    }
+
     /// The bonds at `node`, in insertion order (from the adjacency lists:
     /// O(degree), not a scan of all bonds).
     pub(crate) fn bonds_at(&self, node: NodeId) -> impl Iterator<Item = (BondId, &Bond)> {
