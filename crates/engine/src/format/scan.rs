@@ -49,6 +49,11 @@ pub(crate) fn file_spec(text: &str) -> Option<FileSpec> {
         Aux,
     }
     let mut table = Table::Top;
+    // Table entries in file order, made maps at the end.
+    let mut parameters = Vec::new();
+    let mut inputs = Vec::new();
+    let mut elements = Vec::new();
+    let mut aux_states = Vec::new();
     loop {
         s.skip_blank_lines()?;
         let Some(c) = s.peek() else { break };
@@ -106,24 +111,33 @@ pub(crate) fn file_spec(text: &str) -> Option<FileSpec> {
                     return None;
                 }
             }
-            Table::Parameters => insert(&mut f.parameters, key, num(&v)?)?,
-            Table::Inputs => insert(&mut f.inputs, key, signal(&v)?)?,
-            Table::Elements => insert(&mut f.elements, key, element(&v)?)?,
-            Table::Aux => insert(&mut f.aux, key, aux(&v)?)?,
+            Table::Parameters => parameters.push((key, num(&v)?)),
+            Table::Inputs => inputs.push((key, signal(&v)?)),
+            Table::Elements => elements.push((key, element(&v)?)),
+            Table::Aux => aux_states.push((key, aux(&v)?)),
         }
     }
+    f.parameters = into_map(parameters)?;
+    f.inputs = into_map(inputs)?;
+    f.elements = into_map(elements)?;
+    f.aux = into_map(aux_states)?;
     Some(f)
 }
 
-/// Inserts a new key; a repeated one is the general path's to report.
-fn insert<T>(map: &mut BTreeMap<String, T>, key: &str, v: T) -> Option<()> {
-    match map.entry(key.to_string()) {
-        std::collections::btree_map::Entry::Vacant(e) => {
-            e.insert(v);
-            Some(())
-        }
-        std::collections::btree_map::Entry::Occupied(_) => None,
+/// A table's entries as a map, built in one go from the sorted entries
+/// (cheaper than inserting them one by one); a repeated key is the general
+/// path's to report.
+fn into_map<T>(mut entries: Vec<(&str, T)>) -> Option<BTreeMap<String, T>> {
+    entries.sort_by(|a, b| a.0.cmp(b.0));
+    if entries.windows(2).any(|w| w[0].0 == w[1].0) {
+        return None;
     }
+    Some(
+        entries
+            .into_iter()
+            .map(|(k, v)| (k.to_string(), v))
+            .collect(),
+    )
 }
 
 /// A value as scanned, with its byte span.
@@ -316,7 +330,7 @@ impl<'a> Scanner<'a> {
             }
             b'[' if depth < MAX_DEPTH => {
                 self.i += 1;
-                let mut items = Vec::new();
+                let mut items = Vec::with_capacity(2);
                 loop {
                     self.blanks()?;
                     if self.peek()? == b']' {
@@ -335,7 +349,7 @@ impl<'a> Scanner<'a> {
             }
             b'{' if depth < MAX_DEPTH => {
                 self.i += 1;
-                let mut entries: Vec<(&'a str, Val<'a>)> = Vec::new();
+                let mut entries: Vec<(&'a str, Val<'a>)> = Vec::with_capacity(6);
                 self.spaces();
                 if self.peek()? != b'}' {
                     loop {
