@@ -8,7 +8,7 @@ use crate::corner::Corner;
 use crate::fragments::{
     FragmentOptions, electric_brake, rigid_body, steering, suspension_corner, wheel,
 };
-use crate::params::VehicleParams;
+use crate::params::{AttitudeCoupling, VehicleParams};
 use crate::tyre::AnyTyre;
 
 /// Builds the complete vehicle bond graph: one body, four suspension
@@ -39,7 +39,23 @@ pub fn vehicle_graph(p: &VehicleParams, opts: FragmentOptions) -> Result<BondGra
         drive.push(g.input(&format!("drive_torque_{}", c.tag()), "N m")?);
     }
 
-    let body = g.instantiate("body", &rigid_body(p, opts)?, &[])?;
+    // The attitude angles: with the consistent coupling the body reads them
+    // (so they are made first and their rates bound after the body exists).
+    let consistent = p.body.attitude_coupling == AttitudeCoupling::Consistent;
+    let (body, attitude) = if consistent {
+        let roll = g.aux_state_deferred("attitude.roll", "rad")?;
+        let pitch = g.aux_state_deferred("attitude.pitch", "rad")?;
+        let body = g.instantiate(
+            "body",
+            &rigid_body(p, opts)?,
+            &[("pitch_angle", pitch), ("roll_angle", roll)],
+        )?;
+        g.set_aux_derivative(roll, body.signal("roll_rate")?)?;
+        g.set_aux_derivative(pitch, body.signal("pitch_rate")?)?;
+        (body, Some((roll, pitch)))
+    } else {
+        (g.instantiate("body", &rigid_body(p, opts)?, &[])?, None)
+    };
     let steer = g.instantiate(
         "steering",
         &steering(p, opts)?,
@@ -184,8 +200,13 @@ pub fn vehicle_graph(p: &VehicleParams, opts: FragmentOptions) -> Result<BondGra
     // and sideslip; the hand-wheel angle the driver has turned.
     let roll_rate = body.signal("roll_rate")?;
     let pitch_rate = body.signal("pitch_rate")?;
-    let roll = g.aux_state("attitude.roll", "rad", roll_rate)?;
-    let pitch = g.aux_state("attitude.pitch", "rad", pitch_rate)?;
+    let (roll, pitch) = match attitude {
+        Some(angles) => angles,
+        None => (
+            g.aux_state("attitude.roll", "rad", roll_rate)?,
+            g.aux_state("attitude.pitch", "rad", pitch_rate)?,
+        ),
+    };
     let handwheel_angle = g.aux_state("steering.handwheel_angle", "rad", handwheel_rate)?;
     let sideslip = g.function(
         "attitude.sideslip",

@@ -20,7 +20,7 @@ pub use names::{
 
 use names::*;
 
-use crate::params::{ParamsError, TyreModelKind, VehicleParams};
+use crate::params::{AttitudeCoupling, ParamsError, TyreModelKind, VehicleParams};
 use crate::tyre::{AnyTyre, TyreForces, TyreInput, TyreModel, regularised_speed};
 
 /// Which dissipative and external effects the reference model includes.
@@ -133,6 +133,9 @@ pub struct ReferenceModel {
     carcass: Option<Carcass>,
     /// Rolling resistance f_r (0 without tyre forces).
     rolling_resistance: f64,
+    /// Whether the struts and gravity act along the earth vertical
+    /// (`body.attitude_coupling = "consistent"`).
+    consistent: bool,
 }
 
 /// The constants of the relaxation-length tyre (`docs/vehicle-model.md`,
@@ -242,6 +245,7 @@ impl ReferenceModel {
             } else {
                 0.0
             },
+            consistent: body.attitude_coupling == AttitudeCoupling::Consistent,
         })
     }
 
@@ -338,6 +342,15 @@ impl ReferenceModel {
         let motor_speed = x[MOTOR_P] / self.motor_inertia;
         let steer_rate = self.gear_ratio * (u[HANDWHEEL] + self.motor_ratio * motor_speed);
         let (sin_delta, cos_delta) = x[DELTA].sin_cos();
+        // Attitude coupling: the earth-vertical velocity of a body point is
+        // its body-z velocity - theta u + phi v (consistent), or the body-z
+        // velocity itself (paper).
+        let (theta, phi) = if self.consistent {
+            (x[PITCH], x[ROLL])
+        } else {
+            (0.0, 0.0)
+        };
+        let tilt_velocity = -theta * vel_u + phi * vel_v;
 
         let mut sum_fx = 0.0;
         let mut sum_fy = 0.0;
@@ -358,7 +371,7 @@ impl ReferenceModel {
             // Body velocity at the contact point (height -h).
             let v_x = vel_u - h * pitch_rate - yi * yaw_rate;
             let v_y = vel_v + h * roll_rate + xi * yaw_rate;
-            let v_z = vel_w + yi * roll_rate - xi * pitch_rate;
+            let v_z = vel_w + yi * roll_rate - xi * pitch_rate + tilt_velocity;
             // Along and across the wheel heading.
             let v_l = c * v_x + s * v_y;
             let v_t = -s * v_x + c * v_y - self.caster[i] * steer_rate;
@@ -463,10 +476,17 @@ impl ReferenceModel {
             }
         }
 
-        // Body.
-        dx[PX] = sum_fx + m * yaw_rate * vel_v - m * pitch_rate * vel_w;
-        dx[PY] = sum_fy - m * yaw_rate * vel_u;
-        dx[PZ] = sum_fz + m * pitch_rate * vel_u - m * self.gravity;
+        // Body. Consistent coupling: the vertical strut forces and gravity
+        // have the components (- theta, phi) along x and y, and the
+        // transport term of heave is complete, m (q u - p v).
+        let weight = m * self.gravity;
+        dx[PX] = sum_fx + m * yaw_rate * vel_v - m * pitch_rate * vel_w + theta * (weight - sum_fz);
+        dx[PY] = sum_fy - m * yaw_rate * vel_u - phi * (weight - sum_fz);
+        dx[PZ] = sum_fz + m * pitch_rate * vel_u - weight;
+        if self.consistent {
+            dx[PY] += m * roll_rate * vel_w;
+            dx[PZ] -= m * roll_rate * vel_v;
+        }
         dx[HX] = roll_moment;
         dx[HY] = pitch_moment;
         dx[HZ] = yaw_moment;
@@ -499,7 +519,9 @@ impl ReferenceModel {
     /// the auxiliary state `steering.motor_angle`; its energy is included
     /// so that the conservative variant ([`ReferenceOptions::CONSERVATIVE`])
     /// conserves H exactly. Gravity's potential is not included (no heights
-    /// are states): with gravity on, dH/dt contains -m g w - mu g sum w_u.
+    /// are states): with gravity on, dH/dt contains -m g w - mu g sum w_u
+    /// (paper attitude coupling) or -m g (w - theta u + phi v) - mu g sum
+    /// w_u (consistent: gravity along the earth vertical).
     pub fn energy(&self, x: &[f64]) -> f64 {
         let x = &x[..self.state_count()];
         let mut kinetic = (x[PX] * x[PX] + x[PY] * x[PY] + x[PZ] * x[PZ]) / self.mass

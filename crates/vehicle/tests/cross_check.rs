@@ -2,7 +2,7 @@
 //! reference equations of `docs/vehicle-model.md`, at random states and
 //! inputs, for every tyre model and for the conservative variant.
 
-use bondsim_vehicle::params::{TyreModelKind, VehicleParams};
+use bondsim_vehicle::params::{AttitudeCoupling, TyreModelKind, VehicleParams};
 use bondsim_vehicle::reference::{ReferenceModel, ReferenceOptions};
 use bondsim_vehicle::{FragmentOptions, Vehicle};
 use rand::{RngExt, SeedableRng};
@@ -199,4 +199,18 @@ fn derived_equations_match_reference_conservative() {
         1000,
         4,
     );
+}
+
+/// The paper's attitude coupling (struts and gravity along the body z
+/// axis, the angles outputs only) against the reference with the same
+/// option, full and conservative, with the linear tyre and with carcass
+/// relaxation.
+#[test]
+fn derived_equations_match_reference_paper_attitude_coupling() {
+    let mut p = VehicleParams::default();
+    p.body.attitude_coupling = AttitudeCoupling::Paper;
+    check(p.clone(), FragmentOptions::default(), 1000, 30);
+    check(p.clone(), FragmentOptions::conservative(), 300, 31);
+    p.tyre.relaxation = true;
+    check(p, FragmentOptions::default(), 500, 32);
 }

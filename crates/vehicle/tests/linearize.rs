@@ -9,7 +9,7 @@ use std::f64::consts::PI;
 
 use bondsim_engine::{LinearModel, Mode};
 use bondsim_vehicle::linear::BicycleModel;
-use bondsim_vehicle::params::VehicleParams;
+use bondsim_vehicle::params::{AttitudeCoupling, VehicleParams};
 use bondsim_vehicle::{Corner, Vehicle};
 use nalgebra::Matrix2;
 
@@ -186,14 +186,19 @@ fn body_modes_and_wheel_hop_at_12_5_m_per_s() {
     }
 }
 
-/// A small pitch disturbance at 12.5 m/s, integrated by RK4: the envelope's
-/// growth rate is the real part of the linearised pitch mode (which is
-/// unstable in this model at this speed; see docs/model-format.md).
-#[test]
-fn pitch_mode_growth_rate_matches_the_nonlinear_simulation() {
-    let car = car();
+/// The linearised pitch mode at 12.5 m/s (the oscillation between 0.7 and
+/// 1.7 Hz in which the pitch momentum takes the largest part), and the
+/// growth rate of the same oscillation in the nonlinear model: the model
+/// is started on the real part of the mode's eigenvector (found by inverse
+/// iteration, scaled to a pitch momentum of 1 kg m^2/s) and integrated by
+/// RK4 at 1 ms; a least-squares line through the logarithms of the peaks
+/// of |pitch momentum| gives the envelope's rate. Returns (eigenvalue,
+/// simulated rate).
+fn pitch_mode_and_simulated_rate(car: &Vehicle) -> (nalgebra::Complex<f64>, f64) {
+    use nalgebra::{Complex, DMatrix, DVector};
     let lin = car.linearize_straight(SPEED).unwrap();
     let modes = lin.modes();
+    let k = car.state_index("body.pitch_inertia.p").unwrap();
     let pitch = modes
         .iter()
         .filter(|m| m.frequency_hz > 0.7 && m.frequency_hz < 1.7)
@@ -201,18 +206,37 @@ fn pitch_mode_growth_rate_matches_the_nonlinear_simulation() {
             let share = |m: &Mode| {
                 m.participation
                     .iter()
-                    .find(|(k, _)| lin.states[*k].name == "body.pitch_inertia.p")
+                    .find(|(i, _)| *i == k)
                     .map_or(0.0, |s| s.1)
             };
             share(a).total_cmp(&share(b))
         })
         .unwrap();
-    let sigma = pitch.eigenvalue.re;
+    let lambda = pitch.eigenvalue;
+    // Inverse iteration on A - (lambda + small) I for the eigenvector.
+    let n = lin.a.nrows();
+    let shift = lambda + Complex::new(1e-7, 1e-7);
+    let shifted = DMatrix::from_fn(n, n, |i, j| {
+        Complex::new(lin.a[(i, j)], 0.0)
+            - if i == j {
+                shift
+            } else {
+                Complex::new(0.0, 0.0)
+            }
+    })
+    .lu();
+    let mut z = DVector::from_element(n, Complex::new(1.0, 0.0));
+    for _ in 0..4 {
+        z = shifted.solve(&z).unwrap();
+        z /= Complex::new(z.norm(), 0.0);
+    }
+    // Phase the vector so that its pitch-momentum entry is real, 1.
+    let z = &z / z[k];
     let (mut x, u) = car.straight_running(SPEED);
-    let k = car.state_index("body.pitch_inertia.p").unwrap();
-    x[k] += 1.0;
+    for i in 0..n {
+        x[i] += z[i].re;
+    }
     let mut ev = car.evaluator();
-    let n = x.len();
     let h = 1e-3;
     let mut k1 = vec![0.0; n];
     let mut k2 = vec![0.0; n];
@@ -220,7 +244,7 @@ fn pitch_mode_growth_rate_matches_the_nonlinear_simulation() {
     let mut k4 = vec![0.0; n];
     let mut tmp = vec![0.0; n];
     let mut trace = Vec::new();
-    for step in 0..12_000 {
+    for step in 0..8_000 {
         trace.push((step as f64 * h, x[k]));
         ev.derivatives(0.0, &x, &u, &mut k1);
         for i in 0..n {
@@ -239,11 +263,9 @@ fn pitch_mode_growth_rate_matches_the_nonlinear_simulation() {
             x[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
         }
     }
-    // Peaks of |pitch momentum| after the faster modes have died out (4 s),
-    // and a least-squares line through their logarithms.
     let peaks: Vec<(f64, f64)> = trace
         .windows(3)
-        .filter(|w| w[0].0 > 4.0 && w[1].1.abs() > w[0].1.abs() && w[1].1.abs() >= w[2].1.abs())
+        .filter(|w| w[0].0 > 0.5 && w[1].1.abs() > w[0].1.abs() && w[1].1.abs() >= w[2].1.abs())
         .map(|w| (w[1].0, w[1].1.abs().ln()))
         .collect();
     assert!(peaks.len() >= 10, "{peaks:?}");
@@ -255,14 +277,42 @@ fn pitch_mode_growth_rate_matches_the_nonlinear_simulation() {
     let slope = peaks.iter().map(|p| (p.0 - mt) * (p.1 - ml)).sum::<f64>()
         / peaks.iter().map(|p| (p.0 - mt).powi(2)).sum::<f64>();
     eprintln!(
-        "pitch mode {:.4}: growth rate {sigma:.4} 1/s; simulated envelope {slope:.4} 1/s",
-        pitch.eigenvalue
+        "pitch mode {lambda:.4}: real part {:.4} 1/s; simulated envelope {slope:.4} 1/s",
+        lambda.re
     );
+    (lambda, slope)
+}
+
+/// The default (consistent attitude coupling): a pitch disturbance at 12.5
+/// m/s decays, at the rate of the linearised pitch mode (-0.7230 1/s, to 1
+/// %), and the mode is the half car's pitch pair (-0.727 +- 7.053i; see
+/// tests/attitude.rs) within 0.01 1/s.
+#[test]
+fn pitch_disturbance_decays_at_the_rate_of_the_linearised_pitch_mode() {
+    let (lambda, slope) = pitch_mode_and_simulated_rate(&car());
+    assert!(lambda.re < -0.7 && lambda.re > -0.74, "{lambda}");
+    assert!((lambda.im - 7.03).abs() < 0.05, "{lambda}");
+    assert!(slope < 0.0, "the pitch oscillation must decay: {slope}");
     assert!(
-        sigma > 0.0,
-        "the pitch mode is unstable at 12.5 m/s in this model"
+        (slope - lambda.re).abs() < 0.01 * lambda.re.abs(),
+        "{slope} vs {lambda}"
     );
-    assert!((slope - sigma).abs() < 0.1 * sigma, "{slope} vs {sigma}");
+}
+
+/// The paper's coupling (`body.attitude_coupling = "paper"`): the same
+/// disturbance grows, at the real part of its unstable pitch mode (0.2848
+/// +- 7.7858i at 12.5 m/s; see docs/model-format.md), to 1 %.
+#[test]
+fn paper_coupling_pitch_disturbance_grows_at_the_rate_of_its_unstable_mode() {
+    let mut p = VehicleParams::default();
+    p.body.attitude_coupling = AttitudeCoupling::Paper;
+    let (lambda, slope) = pitch_mode_and_simulated_rate(&Vehicle::new(p).unwrap());
+    assert!((lambda.re - 0.2848).abs() < 1e-3, "{lambda}");
+    assert!((lambda.im - 7.7858).abs() < 1e-3, "{lambda}");
+    assert!(
+        (slope - lambda.re).abs() < 0.01 * lambda.re,
+        "{slope} vs {lambda}"
+    );
 }
 
 #[test]

@@ -4,7 +4,7 @@
 //!
 //! | fragment | power ports | signal ports (in) | exposed signals |
 //! |---|---|---|---|
-//! | [`rigid_body`] | `<c>.x`, `<c>.y` (1-junctions, contact-point velocities along body x, y), `<c>.z` (0-junction, vertical corner velocity) | | `u v w roll_rate pitch_rate yaw_rate`, `<c>.force_x`, `<c>.force_y` |
+//! | [`rigid_body`] | `<c>.x`, `<c>.y` (1-junctions, contact-point velocities along body x, y), `<c>.z` (0-junction, vertical corner velocity; earth-vertical with the consistent attitude coupling) | consistent attitude coupling only: `pitch_angle`, `roll_angle` | `u v w roll_rate pitch_rate yaw_rate`, `<c>.force_x`, `<c>.force_y` |
 //! | [`suspension_corner`] | `body` (0-junction, strut force) | `road_velocity`, `actuator_force` | `normal_force`, `compression`, `compression_rate` |
 //! | [`wheel`] | `body_x`, `body_y` (1-junctions), `spin` (1-junction), `steer` (steered only) | `drive_torque`, `normal_force`, steered: `cos_delta`, `sin_delta`, `neg_sin_delta` | `spin_speed`, `slip`, `slip_angle`, `force_long`, `force_lat`, `long_velocity`, `spin_torque` (the torques on the spin junction but the inertia's and the brake's) |
 //! | [`electric_brake`] | `disc` (the friction MR) | `current`, `wheel_torque` (the wheel's `spin_torque`) | `pad_force` |

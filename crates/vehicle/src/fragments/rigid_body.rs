@@ -6,7 +6,7 @@ use bondsim_engine::{BondGraph, BuildError, StorageLaw};
 
 use super::FragmentOptions;
 use crate::corner::Corner;
-use crate::params::VehicleParams;
+use crate::params::{AttitudeCoupling, VehicleParams};
 
 /// The body fragment (see the [module table](super)).
 ///
@@ -19,6 +19,25 @@ use crate::params::VehicleParams;
 /// velocity from the cg rates through TFs (`<c>.x_sum`: u - h q - y r;
 /// `<c>.y_sum`: v + h p + x r; `<c>.z`: w + y p - x q), then 1-junctions
 /// `<c>.x`, `<c>.y` that distribute it to the tyre.
+///
+/// With `body.attitude_coupling = "consistent"` (the default) the fragment
+/// has two signal ports, `pitch_angle` and `roll_angle` (theta, phi, rad:
+/// the small attitude angles, integrals of the pitch and roll rates), and
+/// the struts and gravity act along the earth vertical
+/// (`docs/vehicle-model.md`, "Attitude coupling"):
+///
+/// * each `<c>.z` also sums - theta u (MTF `<c>.pitch_tilt` from `u`,
+///   modulus - theta) and + phi v (MTF `<c>.roll_tilt` from `v`, modulus
+///   phi), so its flow is the earth-vertical velocity of the body corner and
+///   the x and y equations receive the along-axis parts - theta F and
+///   + phi F of the strut force F (power-conserving, no source);
+/// * `gravity_x` (MSe, m g theta on `u`) and `gravity_y` (MSe, - m g phi on
+///   `v`) are gravity's components along the tilted body axes;
+/// * `gyro_vw` (modulus - m p: + m p w on y, - m p v on z) completes the
+///   translational transport terms, so that d/dt(w - theta u + phi v) has
+///   none left.
+///
+/// With `"paper"` none of these exist (the paper's graph).
 pub fn rigid_body(p: &VehicleParams, opts: FragmentOptions) -> Result<BondGraph, BuildError> {
     let b = &p.body;
     let m = b.mass;
@@ -67,15 +86,23 @@ pub fn rigid_body(p: &VehicleParams, opts: FragmentOptions) -> Result<BondGraph,
         g.expose_signal(signal, s)?;
         rates.push(s);
     }
-    let (pitch, yaw) = (rates[4], rates[5]);
-    let gravity = g.se(
-        "gravity",
-        if opts.gravity {
-            -m * p.environment.gravity
-        } else {
-            0.0
-        },
-    )?;
+    let (roll_rate, pitch, yaw) = (rates[3], rates[4], rates[5]);
+    let consistent = b.attitude_coupling == AttitudeCoupling::Consistent;
+    let weight = if opts.gravity {
+        m * p.environment.gravity
+    } else {
+        0.0
+    };
+    // The attitude angles (consistent coupling only).
+    let tilt = if consistent {
+        let theta = g.signal_port("pitch_angle", "rad")?;
+        let phi = g.signal_port("roll_angle", "rad")?;
+        let neg_theta = g.gain("pitch_tilt_modulus", "1", -1.0, theta)?;
+        Some((theta, phi, neg_theta))
+    } else {
+        None
+    };
+    let gravity = g.se("gravity", -weight)?;
     g.bond(gravity, jw)?;
 
     // Reduced gyroscopic couplings (energy conserving).
@@ -87,6 +114,21 @@ pub fn rigid_body(p: &VehicleParams, opts: FragmentOptions) -> Result<BondGraph,
     let gyro_uw = g.mgy("gyro_uw", m_uw)?;
     g.bond(ju, gyro_uw.port(1))?;
     g.bond(gyro_uw.port(2), jw)?;
+
+    if let Some((theta, phi, _)) = tilt {
+        // The rest of the transport term: - m p v on z, + m p w on y.
+        let m_vw = g.gain("gyro_vw_modulus", "kg/s", -m, roll_rate)?;
+        let gyro_vw = g.mgy("gyro_vw", m_vw)?;
+        g.bond(jv, gyro_vw.port(1))?;
+        g.bond(gyro_vw.port(2), jw)?;
+        // Gravity along the tilted x and y axes: (m g theta, - m g phi).
+        let gx = g.gain("gravity_x_effort", "N", weight, theta)?;
+        let gx = g.mse("gravity_x", gx)?;
+        g.bond(gx, ju)?;
+        let gy = g.gain("gravity_y_effort", "N", -weight, phi)?;
+        let gy = g.mse("gravity_y", gy)?;
+        g.bond(gy, jv)?;
+    }
 
     for c in Corner::ALL {
         let t = c.tag();
@@ -134,6 +176,15 @@ pub fn rigid_body(p: &VehicleParams, opts: FragmentOptions) -> Result<BondGraph,
         let tf = g.tf(&format!("{t}.pitch_to_z"), -x)?;
         g.bond(jq, tf.port(1))?;
         g.bond(tf.port(2), zs)?;
+        if let Some((_, phi, neg_theta)) = tilt {
+            // Earth vertical: - theta u + phi v.
+            let mtf = g.mtf(&format!("{t}.pitch_tilt"), neg_theta)?;
+            g.bond(ju, mtf.port(1))?;
+            g.bond(mtf.port(2), zs)?;
+            let mtf = g.mtf(&format!("{t}.roll_tilt"), phi)?;
+            g.bond(jv, mtf.port(1))?;
+            g.bond(mtf.port(2), zs)?;
+        }
         g.expose(&format!("{t}.z"), zs)?;
     }
     Ok(g)

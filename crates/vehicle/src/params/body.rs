@@ -62,6 +62,50 @@ pub struct BodyParams {
     /// A narrow track gives small roll stiffness (4 ks (w/2)^2) and large
     /// lateral load transfer; a wide one the opposite.
     pub track: f64,
+    /// How the body's pitch and roll angles enter the vertical kinematics
+    /// (`body.attitude_coupling`): `"consistent"` (default) or `"paper"`.
+    /// See [`AttitudeCoupling`] and `docs/vehicle-model.md`, "Attitude
+    /// coupling".
+    pub attitude_coupling: AttitudeCoupling,
+}
+
+/// How the body's attitude (pitch angle theta, roll angle phi; the small
+/// angles integrated from the body rates) enters the equations
+/// (`body.attitude_coupling`).
+///
+/// The body's momenta are body-fixed, so the heave equation carries the
+/// rigid-body transport term m u q. Whether the suspension and gravity
+/// see the body's tilt decides whether that term is balanced:
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum AttitudeCoupling {
+    /// `"consistent"` (default): small-angle kinematics of a tilted body.
+    /// The struts and gravity act along the earth vertical: each corner's
+    /// vertical velocity gains - theta u + phi v (MTFs from the u and v
+    /// junctions, so the x and y equations receive the along-axis parts
+    /// - theta F and + phi F of every strut force F), gravity has the body
+    /// components (m g theta, - m g phi, - m g), and the heave equation
+    /// carries the full transport term m (q u - p v). The heave, pitch and
+    /// roll modes do not depend on the forward speed.
+    #[default]
+    Consistent,
+    /// `"paper"`: the paper's bond graph literally. Struts and gravity act
+    /// along the body z axis whatever the attitude, the angles are outputs
+    /// only, and the heave equation keeps the transport term m u q alone.
+    /// The transport term is then unbalanced: a pitch-heave mode grows
+    /// unstable with speed (0.28 1/s at 12.5 m/s, 0.57 1/s at 20 m/s).
+    /// For comparison with the paper and with earlier bondsim results.
+    Paper,
+}
+
+impl AttitudeCoupling {
+    /// The name used in TOML files: `"consistent"` or `"paper"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            AttitudeCoupling::Consistent => "consistent",
+            AttitudeCoupling::Paper => "paper",
+        }
+    }
 }
 
 impl Default for BodyParams {
@@ -75,6 +119,7 @@ impl Default for BodyParams {
             cg_to_rear_axle: 1.68,
             cg_height: 0.55,
             track: 1.54,
+            attitude_coupling: AttitudeCoupling::Consistent,
         }
     }
 }

@@ -37,7 +37,7 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 use toml::de::DeTable;
 
-pub use body::BodyParams;
+pub use body::{AttitudeCoupling, BodyParams};
 pub use brake::BrakeParams;
 pub use environment::EnvironmentParams;
 pub use error::{ParamsError, ParamsErrorKind};
@@ -281,6 +281,9 @@ fn deserialise_error(
 fn expectation_for(path: &str) -> String {
     if path == "tyre.relaxation" {
         return "must be true or false".to_string();
+    }
+    if path == "body.attitude_coupling" {
+        return "must be one of \"consistent\", \"paper\"".to_string();
     }
     if path == "tyre.model" {
         return "must be one of \"linear\", \"pacejka\", \"dugoff\"".to_string();

@@ -36,6 +36,7 @@ fn default_file_lists_every_key() {
         );
     }
     assert!(source::span_of_key(table, "tyre.model").is_some());
+    assert!(source::span_of_key(table, "body.attitude_coupling").is_some());
 }
 
 #[test]
@@ -215,6 +216,31 @@ fn unknown_tyre_model_is_named() {
     }
     let err = parse("[tyre]\nmodel = 3\n").unwrap_err();
     assert_eq!(err.key(), Some("tyre.model"));
+}
+
+#[test]
+fn attitude_coupling_takes_its_two_names_and_names_an_unknown_one() {
+    assert_eq!(
+        VehicleParams::default().body.attitude_coupling,
+        AttitudeCoupling::Consistent
+    );
+    for kind in [AttitudeCoupling::Consistent, AttitudeCoupling::Paper] {
+        let text = format!("[body]\nattitude_coupling = \"{}\"\n", kind.name());
+        assert_eq!(parse(&text).unwrap().body.attitude_coupling, kind);
+    }
+    let err = parse("[body]\nmass = 1500\nattitude_coupling = \"exact\"\n").unwrap_err();
+    assert_eq!(err.key(), Some("body.attitude_coupling"));
+    assert_eq!(err.line, Some(3));
+    match &err.kind {
+        ParamsErrorKind::WrongType { message, expected } => {
+            assert!(message.contains("exact"), "{message}");
+            assert!(expected.contains("\"consistent\""), "{expected}");
+            assert!(expected.contains("\"paper\""), "{expected}");
+        }
+        other => panic!("unexpected kind {other:?}"),
+    }
+    let err = parse("[body]\nattitude_coupling = true\n").unwrap_err();
+    assert_eq!(err.key(), Some("body.attitude_coupling"));
 }
 
 #[test]

@@ -6,7 +6,7 @@ use rand_chacha::ChaCha8Rng;
 
 use super::names::*;
 use super::*;
-use crate::params::TyreModelKind;
+use crate::params::{AttitudeCoupling, TyreModelKind};
 
 const NS: usize = ReferenceModel::N_STATES;
 const NU: usize = ReferenceModel::N_INPUTS;
@@ -473,17 +473,28 @@ fn conservative_run_keeps_its_energy() {
 }
 
 /// With gravity on (and still no dissipation), H plus the work done
-/// against gravity is conserved; the tyres stay on the ground.
+/// against gravity is conserved, rolling at 12.5 m/s; the tyres stay on the
+/// ground. With the consistent attitude coupling the work is done along the
+/// earth vertical, V' = g (p_z - theta p_x + phi p_y); with the paper's,
+/// along the body z axis, V' = g p_z.
 #[test]
 fn run_with_gravity_conserves_energy_plus_potential() {
+    for coupling in [AttitudeCoupling::Consistent, AttitudeCoupling::Paper] {
+        run_with_gravity(coupling);
+    }
+}
+
+fn run_with_gravity(coupling: AttitudeCoupling) {
     let options = ReferenceOptions {
         gravity: true,
         ..ReferenceOptions::CONSERVATIVE
     };
-    let model = model(options);
-    let p = model.params().clone();
+    let mut p = VehicleParams::default();
+    p.body.attitude_coupling = coupling;
+    let model = ReferenceModel::with_options(&p, options).unwrap();
+    let consistent = coupling == AttitudeCoupling::Consistent;
     let mut rng = ChaCha8Rng::seed_from_u64(5);
-    let mut x = to_array(model.static_state(0.0));
+    let mut x = to_array(model.static_state(12.5));
     let disturbance = random_state(&mut rng, &p);
     for j in [PY, PZ, HX, HY, HZ, MOTOR_P] {
         x[j] = 0.05 * disturbance[j];
@@ -497,6 +508,9 @@ fn run_with_gravity_conserves_energy_plus_potential() {
     let g = p.environment.gravity;
     let potential_rate = |x: &[f64; NS]| {
         let mut rate = g * x[PZ];
+        if consistent {
+            rate += g * (-x[PITCH] * x[PX] + x[ROLL] * x[PY]);
+        }
         for i in 0..4 {
             rate += g * x[corner(i) + UNSPRUNG];
         }
@@ -542,7 +556,10 @@ fn run_with_gravity_conserves_energy_plus_potential() {
         }
         worst = worst.max((model.energy(&x) + potential - start).abs() / start);
     }
-    assert!(worst < 1e-6, "relative drift of H + V: {worst}");
+    assert!(
+        worst < 1e-6,
+        "{coupling:?}: relative drift of H + V: {worst}"
+    );
 }
 
 /// Steady cornering at a small steer angle matches the linear bicycle
