@@ -26,11 +26,12 @@ use crate::params::{AttitudeCoupling, VehicleParams};
 /// the struts and gravity act along the earth vertical
 /// (`docs/vehicle-model.md`, "Attitude coupling"):
 ///
-/// * each `<c>.z` also sums - theta u (MTF `<c>.pitch_tilt` from `u`,
-///   modulus - theta) and + phi v (MTF `<c>.roll_tilt` from `v`, modulus
-///   phi), so its flow is the earth-vertical velocity of the body corner and
-///   the x and y equations receive the along-axis parts - theta F and
-///   + phi F of the strut force F (power-conserving, no source);
+/// * each `<c>.z` also sums `- theta u` (MTF `<c>.pitch_tilt` from `u`,
+///   modulus `- theta`) and `+ phi v` (MTF `<c>.roll_tilt` from `v`,
+///   modulus phi), so its flow is the earth-vertical velocity of the body
+///   corner and the x and y equations receive the along-axis parts
+///   `- theta F` and `+ phi F` of the strut force F (power-conserving, no
+///   source);
 /// * `gravity_x` (MSe, m g theta on `u`) and `gravity_y` (MSe, - m g phi on
 ///   `v`) are gravity's components along the tilted body axes;
 /// * `gyro_vw` (modulus - m p: + m p w on y, - m p v on z) completes the

@@ -81,12 +81,12 @@ pub struct BodyParams {
 pub enum AttitudeCoupling {
     /// `"consistent"` (default): small-angle kinematics of a tilted body.
     /// The struts and gravity act along the earth vertical: each corner's
-    /// vertical velocity gains - theta u + phi v (MTFs from the u and v
+    /// vertical velocity gains `- theta u + phi v` (MTFs from the u and v
     /// junctions, so the x and y equations receive the along-axis parts
-    /// - theta F and + phi F of every strut force F), gravity has the body
-    /// components (m g theta, - m g phi, - m g), and the heave equation
-    /// carries the full transport term m (q u - p v). The heave, pitch and
-    /// roll modes do not depend on the forward speed.
+    /// `- theta F` and `+ phi F` of every strut force F), gravity has the
+    /// body components `(m g theta, - m g phi, - m g)`, and the heave
+    /// equation carries the full transport term `m (q u - p v)`. The heave
+    /// and pitch modes do not depend on the forward speed.
     #[default]
     Consistent,
     /// `"paper"`: the paper's bond graph literally. Struts and gravity act
