@@ -1,7 +1,7 @@
-//! The vehicle loop reproduces, byte for byte, the traces saved before the
-//! layout change of issue 7 (commit 9ba430e; see `tests/golden/README.md`).
-//! The trace CSV uses round-trip float formatting, so equal bytes mean
-//! bit-identical numbers.
+//! The vehicle loop reproduces, byte for byte, the saved golden traces (made
+//! before the layout change of issue 7 and re-made on purpose since; see
+//! `tests/golden/README.md` for each file's origin). The trace CSV uses
+//! round-trip float formatting, so equal bytes mean bit-identical numbers.
 
 use std::path::{Path, PathBuf};
 
@@ -90,5 +90,16 @@ fn steer_control_implicit_matches_golden() {
     check(
         &golden("steer_control_implicit.toml"),
         &golden("steer_control_implicit.csv"),
+    );
+}
+
+/// `body.attitude_coupling = "paper"` is the model before the consistent
+/// attitude coupling: `steer_control_paper.csv` is the `steer_control.csv`
+/// golden as it was before that change, kept byte for byte (README).
+#[test]
+fn steer_control_paper_attitude_coupling_matches_the_golden_before_the_fix() {
+    check(
+        &golden("steer_control_paper.toml"),
+        &golden("steer_control_paper.csv"),
     );
 }
