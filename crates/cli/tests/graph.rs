@@ -46,7 +46,7 @@ fn depth_one_draws_the_vehicle_as_its_instances() {
             crossing += 1;
         }
     }
-    assert!(bonds > 200, "the vehicle has 204 bonds, found {bonds}");
+    assert!(bonds > 200, "the vehicle has 224 bonds, found {bonds}");
     let folded = graph(&["--depth", "1"]);
     assert_eq!(folded.matches("dir=both").count(), crossing);
     assert!(crossing > 0 && crossing < bonds / 4, "{crossing}");

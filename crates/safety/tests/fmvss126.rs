@@ -117,10 +117,15 @@ fn an_oversteering_car_fails_and_the_report_has_its_keys() {
     assert!(r.markdown().contains("## Verdict"));
 }
 
+/// Table 1 (an understeering car): it spins uncontrolled at the large
+/// amplitudes; the brake PI makes it pass. (Before the consistent attitude
+/// coupling of the vehicle, `docs/vehicle-model.md`, this held for the
+/// front-heavy variant instead, and Table 1 failed with brake control at
+/// 9 A; with `body.attitude_coupling = "paper"` it still does.)
 #[test]
 fn brake_control_changes_the_verdict_of_an_understeering_car() {
     let setup = TestSetup::new(
-        variant("front_heavy.toml"),
+        VehicleParams::default(),
         vec![Control::None, Control::Brake],
     );
     let r = Procedure::from_name("r140").unwrap().run(&setup).unwrap();
