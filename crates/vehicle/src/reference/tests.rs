@@ -613,25 +613,33 @@ fn steady_cornering_matches_the_bicycle_model() {
 /// without reversing, and it stays at rest. After the stop the body keeps
 /// rocking in its lightly damped pitch and heave modes (bs gives a damping
 /// ratio near 0.1), which moves the cg back and forth by millimetres.
+/// "Without reversing" is judged at the contact points (u - h q, the
+/// ground speed of the locked wheels' patches): the cg itself swings fore
+/// and aft over them as the body pitches back from its dive, at h q (with
+/// the consistent attitude coupling up to 0.15 m/s just after the stop).
 #[test]
 fn braking_stops_the_car_without_reversal() {
     let model = model(ReferenceOptions::FULL);
     let mass = model.params().body.mass;
+    let (h, jp) = (
+        model.params().body.cg_height,
+        model.params().body.pitch_inertia,
+    );
     let mut x = to_array(model.static_state(10.0));
     let mut u = [0.0; NU];
     for i in 0..4 {
         u[BRAKE + i] = 8.0;
     }
-    let h = 5e-4;
+    let step_size = 5e-4;
     let mut stopped_at = None;
     let mut slowest: f64 = f64::INFINITY;
     let mut position_at_3s = 0.0;
     for step in 1..=12_000 {
-        rk4_step(&model, &mut x, &u, h);
+        rk4_step(&model, &mut x, &u, step_size);
         assert!(x.iter().all(|v| v.is_finite()));
-        let t = step as f64 * h;
+        let t = step as f64 * step_size;
         let forward = x[PX] / mass;
-        slowest = slowest.min(forward);
+        slowest = slowest.min(forward - h * x[HY] / jp);
         if stopped_at.is_none() && forward < 0.05 {
             stopped_at = Some(t);
         }
@@ -649,7 +657,7 @@ fn braking_stops_the_car_without_reversal() {
         stopped_at > 1.0 && stopped_at < 2.0,
         "stopped at {stopped_at} s"
     );
-    assert!(slowest > -0.05, "reversed to {slowest} m/s");
+    assert!(slowest > -0.05, "contact points reversed to {slowest} m/s");
     assert!((x[PX] / mass).abs() < 0.05);
     let travelled = x[idx("trajectory.x")];
     assert!(
