@@ -10,10 +10,17 @@
 //! reaches 50 % of its final value: yaw-rate response time (first reach of
 //! 90 % of the steady state, the mean over the last second), peak response
 //! time, overshoot, lateral-acceleration response time. **Frequency
-//! response:** continuous sines at [`FREQUENCIES`] with the amplitude of
-//! half the step's; gain and phase of the yaw rate against the
-//! steering-wheel angle from least-squares sine fits over the last
-//! [`FIT_PERIODS`] periods, beside the linear bicycle model's. ISO 7401 sets
+//! response** by ISO 7401's random input: a seeded random steer
+//! ([`crate::spectral::RandomSteer`]: flat from [`RANDOM_BAND`].0 to .1 Hz,
+//! RMS [`RANDOM_RMS`] of the step's angle) for [`RANDOM_RECORD`] s after
+//! [`RANDOM_SETTLE`] s; gain, phase and coherence of the yaw rate against
+//! the steering-wheel angle by the Welch-averaged H1 estimate
+//! ([`crate::spectral::h1`], Hann window, [`SEGMENT`] s segments half
+//! overlapping) at every 0.1 Hz from [`REPORT_BAND`].0 to .1 Hz, beside
+//! the linear bicycle model's. As a cross-check, continuous sines at
+//! [`FREQUENCIES`] with the amplitude of half the step's, gain and phase
+//! from least-squares sine fits over the last [`FIT_PERIODS`] periods.
+//! ISO 7401 sets
 //! no limits: the criteria "yaw-rate overshoot <= [`MAX_OVERSHOOT`]" and
 //! "yaw-rate response time <= [`MAX_RESPONSE_TIME`] s" are ours (a
 //! well-damped, prompt yaw response).
@@ -28,6 +35,7 @@ use bondsim_sim::trace::Trace;
 use crate::bicycle::Bicycle;
 use crate::report::{Compare, Criterion, Figure, Marker, Report, Series, VariantReport, fmt};
 use crate::setup::{RunSpec, SafetyError, TestSetup, col};
+use crate::spectral::{Estimate, RandomSteer, h1};
 
 /// Test speed \[m/s\].
 pub const SPEED: f64 = 80.0 / 3.6;
@@ -43,6 +51,68 @@ pub const STEP_HOLD: f64 = 5.0;
 pub const FREQUENCIES: [f64; 8] = [0.2, 0.3, 0.5, 0.7, 1.0, 1.3, 1.6, 2.0];
 /// Periods fitted per sine.
 pub const FIT_PERIODS: f64 = 3.0;
+/// Seed of the random steer's phases (a fixed seed: the same input, and
+/// so the same report, on every run).
+pub const RANDOM_SEED: u64 = 7401;
+/// RMS of the random steer as a share of the step's angle \[-\]: about 1
+/// m/s^2 RMS lateral acceleration on Table 1 (peaks near 3 m/s^2), the
+/// linear range.
+pub const RANDOM_RMS: f64 = 0.25;
+/// Band of the random steer's components \[Hz\] (ISO 7401: content up to
+/// at least 2 Hz).
+pub const RANDOM_BAND: (f64, f64) = (0.05, 3.0);
+/// Settling time before the record: the fade-in (2 s) and the transient
+/// \[s\].
+pub const RANDOM_SETTLE: f64 = 5.0;
+/// Length of the record analysed \[s\]: 23 half-overlapping segments.
+pub const RANDOM_RECORD: f64 = 120.0;
+/// Segment length of the Welch average \[s\]: the frequency resolution
+/// is its inverse, 0.1 Hz.
+pub const SEGMENT: f64 = 10.0;
+/// Band reported \[Hz\].
+pub const REPORT_BAND: (f64, f64) = (0.1, 2.5);
+/// Sample interval of the random-steer run's trace \[s\].
+pub const RANDOM_INTERVAL: f64 = 0.01;
+/// Points with a coherence below this are flagged as not to be trusted
+/// \[-\] (the usual rule of modal testing).
+pub const MIN_COHERENCE: f64 = 0.9;
+
+/// The random steer's profile for a step of `amp` \[rad\].
+pub fn random_steer(amp: f64) -> Result<SteerProfile, String> {
+    let rows = RandomSteer {
+        seed: RANDOM_SEED,
+        rms: RANDOM_RMS * amp,
+        f_lo: RANDOM_BAND.0,
+        f_hi: RANDOM_BAND.1,
+        spacing: 0.01,
+        fade: 2.0,
+    }
+    .rows(RANDOM_INTERVAL, RANDOM_SETTLE + RANDOM_RECORD);
+    SteerProfile::table(&rows).map_err(|e| e.to_string())
+}
+
+/// The H1 estimate of the yaw rate against the steering-wheel angle from a
+/// random-steer trace (the samples from [`RANDOM_SETTLE`] on).
+pub fn random_response(tr: &Trace) -> Result<Estimate, String> {
+    let t = col(tr, "t");
+    let from = t.partition_point(|&v| v < RANDOM_SETTLE - 1e-9);
+    let x = col(tr, "handwheel_angle");
+    let y = col(tr, "yaw_rate");
+    let n = x.len().min(y.len());
+    if from >= n {
+        return Err("the random-steer run ended before its record".into());
+    }
+    h1(
+        &x[from..n],
+        &y[from..n],
+        RANDOM_INTERVAL,
+        (SEGMENT / RANDOM_INTERVAL).round() as usize,
+        REPORT_BAND.0,
+        REPORT_BAND.1,
+    )
+    .map_err(|e| e.to_string())
+}
+
 /// Our overshoot limit \[-\].
 pub const MAX_OVERSHOOT: f64 = 0.25;
 /// Our yaw-rate response-time limit \[s\] (a car that takes longer is
@@ -127,6 +197,15 @@ pub fn run(setup: &TestSetup) -> Result<Report, SafetyError> {
             s.pedals = pedals();
             jobs.push((c, s));
         }
+        let mut s = RunSpec::open_loop(
+            "random steer",
+            RANDOM_SETTLE + RANDOM_RECORD,
+            SPEED,
+            random_steer(amp).map_err(bad)?,
+        );
+        s.pedals = pedals();
+        s.interval = RANDOM_INTERVAL;
+        jobs.push((c, s));
     }
     let traces = setup.run_all(&jobs);
     let bike = Bicycle::from_params(&setup.params);
@@ -157,7 +236,18 @@ pub fn run(setup: &TestSetup) -> Result<Report, SafetyError> {
         series: Vec::new(),
         markers: Vec::new(),
     };
-    let per = 1 + FREQUENCIES.len();
+    let per = 2 + FREQUENCIES.len();
+    let mut fig_coherence = Figure {
+        file: "yaw_coherence".into(),
+        title: "Coherence of the yaw rate with the steering-wheel angle (random steer)".into(),
+        x_label: "frequency [Hz]".into(),
+        y_label: "coherence [-]".into(),
+        series: Vec::new(),
+        markers: Vec::new(),
+    };
+    let mut h1_table = String::from(
+        "| control | frequency [Hz] | gain [1/s] | phase [deg] | coherence | random error [%] | bicycle gain [1/s] | bicycle phase [deg] |\n|---|---:|---:|---:|---:|---:|---:|---:|\n",
+    );
     let mut table = String::from(
         "| control | yaw-rate response time [s] | peak response time [s] | overshoot [%] | a_y response time [s] | steady yaw rate [deg/s] | steady a_y [m/s^2] |\n|---|---:|---:|---:|---:|---:|---:|\n",
     );
@@ -253,19 +343,77 @@ pub fn run(setup: &TestSetup) -> Result<Report, SafetyError> {
             fp.push(phase);
         }
         fig_gain.series.push(Series {
-            label: c.label().into(),
+            label: format!("{} (sines)", c.label()),
             x: fx.clone(),
             y: fg,
-            points: false,
-            group: None,
+            points: true,
+            group: Some(vi),
         });
         fig_phase.series.push(Series {
-            label: c.label().into(),
+            label: format!("{} (sines)", c.label()),
             x: fx,
             y: fp,
-            points: false,
-            group: None,
+            points: true,
+            group: Some(vi),
         });
+        let random = match &traces[base + 1 + FREQUENCIES.len()] {
+            Ok(tr) => random_response(tr),
+            Err(e) => Err(format!("the random-steer run failed: {e}")),
+        };
+        let mut h1_json = Vec::new();
+        let mut low_coherence = Vec::new();
+        match &random {
+            Ok(est) => {
+                for p in &est.points {
+                    let (bg, bp) = bike.yaw_response(SPEED, p.frequency);
+                    h1_table.push_str(&format!(
+                        "| {} | {:.1} | {:.4} | {:.1} | {:.3} | {:.1} | {:.4} | {:.1} |\n",
+                        c.label(),
+                        p.frequency,
+                        p.gain,
+                        p.phase_deg,
+                        p.coherence,
+                        100.0 * p.random_error,
+                        bg,
+                        bp
+                    ));
+                    if p.coherence < MIN_COHERENCE {
+                        low_coherence.push(p.frequency);
+                    }
+                    h1_json.push(json!({"frequency_hz": p.frequency, "gain_per_s": p.gain,
+                        "phase_deg": p.phase_deg, "coherence": p.coherence,
+                        "random_error": p.random_error, "bicycle_gain_per_s": bg,
+                        "bicycle_phase_deg": bp}));
+                }
+                let fx: Vec<f64> = est.points.iter().map(|p| p.frequency).collect();
+                fig_gain.series.push(Series {
+                    label: format!("{} (random steer, H1)", c.label()),
+                    x: fx.clone(),
+                    y: est.points.iter().map(|p| p.gain).collect(),
+                    points: false,
+                    group: Some(vi),
+                });
+                fig_phase.series.push(Series {
+                    label: format!("{} (random steer, H1)", c.label()),
+                    x: fx.clone(),
+                    y: est.points.iter().map(|p| p.phase_deg).collect(),
+                    points: false,
+                    group: Some(vi),
+                });
+                fig_coherence.series.push(Series {
+                    label: c.label().into(),
+                    x: fx,
+                    y: est.points.iter().map(|p| p.coherence).collect(),
+                    points: false,
+                    group: Some(vi),
+                });
+            }
+            Err(e) => h1_table.push_str(&format!(
+                "| {} | - | - | - | - | - | - | - |\n\nThe frequency response of {} could not be estimated: {e}\n\n",
+                c.label(),
+                c.label()
+            )),
+        }
         let mut measured = Map::new();
         measured.insert("speed_m_s".into(), json!(SPEED));
         measured.insert("step_amplitude_deg".into(), json!(amp.to_degrees()));
@@ -281,7 +429,17 @@ pub fn run(setup: &TestSetup) -> Result<Report, SafetyError> {
         );
         measured.insert("lateral_acceleration_response_time_s".into(), json!(ay_t90));
         measured.insert("steady_lateral_acceleration_m_s2".into(), json!(ay_ss));
-        measured.insert("frequency_response".into(), Value::Array(fr));
+        measured.insert("frequency_response".into(), Value::Array(h1_json));
+        measured.insert(
+            "frequency_response_method".into(),
+            json!({"input": "random steer", "seed": RANDOM_SEED,
+                   "rms_deg": (RANDOM_RMS * amp).to_degrees(), "band_hz": [RANDOM_BAND.0, RANDOM_BAND.1],
+                   "record_s": RANDOM_RECORD, "segment_s": SEGMENT, "window": "hann",
+                   "overlap": 0.5, "segments": random.as_ref().map_or(0, |e| e.segments),
+                   "estimator": "H1 = G_xy / G_xx", "error": random.as_ref().err()}),
+        );
+        measured.insert("low_coherence_frequencies_hz".into(), json!(low_coherence));
+        measured.insert("frequency_response_sine".into(), Value::Array(fr));
         let criteria = vec![
             Criterion::new(
                 "yaw_rate_overshoot",
@@ -316,7 +474,14 @@ pub fn run(setup: &TestSetup) -> Result<Report, SafetyError> {
         group: None,
     });
     sections.push(("Step steer".into(), table));
-    sections.push(("Frequency response (continuous sine)".into(), fr_table));
+    sections.push((
+        "Frequency response (random steer, H1 with Welch averaging)".into(),
+        h1_table,
+    ));
+    sections.push((
+        "Frequency response (continuous sines, cross-check)".into(),
+        fr_table,
+    ));
     Ok(Report {
         procedure: "iso7401".into(),
         title: "ISO 7401 lateral transient response: step steer and frequency response".into(),
@@ -328,14 +493,20 @@ pub fn run(setup: &TestSetup) -> Result<Report, SafetyError> {
                 fmt(amp.to_degrees())
             ),
             format!(
-                "Frequency response: continuous sines of half the step's amplitude at {:?} Hz, gain and phase by least-squares sine fits over the last {FIT_PERIODS} periods. ISO 7401 sets no limits; the criteria yaw-rate overshoot <= {:.0} % and yaw-rate response time <= {MAX_RESPONSE_TIME} s are ours.",
+                "Frequency response (ISO 7401 random input): a random steer of {:.1} deg RMS, flat from {} to {} Hz (seed {RANDOM_SEED}), {RANDOM_RECORD} s recorded after {RANDOM_SETTLE} s; H1 = G_xy / G_xx of the yaw rate against the steering-wheel angle from Welch-averaged spectra ({SEGMENT} s Hann-windowed segments, half overlapping, linear trend removed), with the coherence (points below {MIN_COHERENCE} are not to be trusted) and the estimate's random error sqrt(1 - coh) / (sqrt(coh) sqrt(2 n)).",
+                (RANDOM_RMS * amp).to_degrees(),
+                RANDOM_BAND.0,
+                RANDOM_BAND.1
+            ),
+            format!(
+                "Cross-check: continuous sines of half the step's amplitude at {:?} Hz, gain and phase by least-squares sine fits over the last {FIT_PERIODS} periods. ISO 7401 sets no limits; the criteria yaw-rate overshoot <= {:.0} % and yaw-rate response time <= {MAX_RESPONSE_TIME} s are ours.",
                 FREQUENCIES,
                 100.0 * MAX_OVERSHOOT
             ),
         ],
         variants,
         sections,
-        figures: vec![fig_step, fig_gain, fig_phase],
+        figures: vec![fig_step, fig_gain, fig_phase, fig_coherence],
     })
 }
 
