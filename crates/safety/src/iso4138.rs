@@ -39,8 +39,17 @@ pub const RADIUS: f64 = 100.0;
 pub const AY_STEP: f64 = 0.5;
 /// Highest target lateral acceleration \[m/s^2\].
 pub const AY_MAX: f64 = 8.0;
-/// Upper end of the linear range for the gradients \[m/s^2\].
-pub const LINEAR_TO: f64 = 2.0;
+/// Upper end of the linear range for the gradients \[m/s^2\] (our
+/// choice, the usual 0.4 g of passenger-car practice; ISO 4138 defines no
+/// number in our notes). On Table 1 the steering-wheel angle's slope grows
+/// by 4 % from the first points to 4 m/s^2 (tyre nonlinearity), by 12 % to
+/// 6 m/s^2. It was 2 m/s^2 while the vehicle's unstable pitch-heave mode
+/// ended the series at 2.49 m/s^2 (before the attitude-coupling fix).
+pub const LINEAR_TO: f64 = 4.0;
+/// The small lateral acceleration \[m/s^2\] up to which the gradient is
+/// checked against the linear bicycle model (`understeer_gradient_small_ay`
+/// in the report): the bicycle model has linear tyres.
+pub const SMALL_AY: f64 = 2.0;
 /// Length of each constant-speed run \[s\].
 pub const RUN_TIME: f64 = 12.0;
 /// Averaging window at the end of each run \[s\].
@@ -167,7 +176,13 @@ pub fn point(
 
 /// Slope of `f(point)` against a_y in g over the linear range.
 pub fn gradient(points: &[Point], f: impl Fn(&Point) -> f64) -> Option<f64> {
-    let lin: Vec<&Point> = points.iter().filter(|p| p.ay <= LINEAR_TO + 0.05).collect();
+    gradient_to(points, LINEAR_TO, f)
+}
+
+/// Slope of `f(point)` against a_y in g over the points with a_y <= `to`
+/// \[m/s^2\] (at least two).
+pub fn gradient_to(points: &[Point], to: f64, f: impl Fn(&Point) -> f64) -> Option<f64> {
+    let lin: Vec<&Point> = points.iter().filter(|p| p.ay <= to + 0.05).collect();
     let x: Vec<f64> = lin.iter().map(|p| p.ay / G).collect();
     let y: Vec<f64> = lin.iter().map(|p| f(p)).collect();
     linear_fit(&x, &y).map(|(_, b)| b)
@@ -286,6 +301,14 @@ pub fn run(setup: &TestSetup) -> Result<Report, SafetyError> {
         measured.insert("sideslip_gradient_deg_per_g".into(), json!(sg));
         measured.insert("roll_gradient_deg_per_g".into(), json!(rg));
         measured.insert("linear_range_to_m_s2".into(), json!(LINEAR_TO));
+        measured.insert(
+            "understeer_gradient_small_ay_deg_per_g".into(),
+            json!(mean2(
+                gradient_to(left_pts, SMALL_AY, |p| p.steering_wheel_deg),
+                gradient_to(right_pts, SMALL_AY, |p| p.steering_wheel_deg),
+            )),
+        );
+        measured.insert("small_ay_to_m_s2".into(), json!(SMALL_AY));
         measured.insert("highest_steady_ay_m_s2".into(), json!(max_ay));
         measured.insert("limit".into(), json!(limit_note));
         let mut all = Vec::new();
@@ -384,7 +407,7 @@ pub fn run(setup: &TestSetup) -> Result<Report, SafetyError> {
                 "Constant radius {RADIUS} m (our choice), lateral acceleration in steps of {AY_STEP} m/s^2 to {AY_MAX} m/s^2 or the car's limit, both directions; each speed a {RUN_TIME} s run with the path follower and the speed hold, means over its last {WINDOW} s; a point counts if the path error stays below {MAX_PATH_ERROR} m, the speed within 2 % and a_y steady."
             ),
             format!(
-                "Gradients are least-squares slopes against a_y in g over a_y <= {LINEAR_TO} m/s^2. The linear bicycle model's steering-wheel understeer gradient is {} deg/g (K / steering ratio). ISO 4138 sets no limits; the criterion understeer gradient >= 0 is ours.",
+                "Gradients are least-squares slopes against a_y in g over a_y <= {LINEAR_TO} m/s^2 (our linear range; `understeer_gradient_small_ay_deg_per_g` over a_y <= {SMALL_AY} m/s^2, where the bicycle model's linear tyres apply). The linear bicycle model's steering-wheel understeer gradient is {} deg/g (K / steering ratio). ISO 4138 sets no limits; the criterion understeer gradient >= 0 is ours.",
                 fmt(bike_grad)
             ),
         ],

@@ -1,7 +1,9 @@
 //! ISO 4138: the understeer gradient against the linear bicycle model at
 //! small lateral acceleration; an oversteering car's is negative.
 
-use bondsim_safety::iso4138::{self, LINEAR_TO, Point, bicycle_gradient, gradient, point, spec};
+use bondsim_safety::iso4138::{
+    self, LINEAR_TO, Point, SMALL_AY, bicycle_gradient, gradient, gradient_to, point, spec,
+};
 use bondsim_safety::{Control, TestSetup};
 use bondsim_vehicle::params::VehicleParams;
 
@@ -29,10 +31,19 @@ fn points(setup: &TestSetup, to: f64) -> Vec<Point> {
 fn understeer_gradient_matches_the_bicycle_model_at_small_ay() {
     let setup = TestSetup::new(VehicleParams::default(), vec![Control::None]);
     let pts = points(&setup, LINEAR_TO);
-    let g = gradient(&pts, |p| p.steering_wheel_deg).unwrap();
+    let g = gradient_to(&pts, SMALL_AY, |p| p.steering_wheel_deg).unwrap();
     let b = bicycle_gradient(&setup);
-    eprintln!("understeer gradient {g:.3} deg/g, bicycle {b:.3} deg/g");
+    let wide = gradient(&pts, |p| p.steering_wheel_deg).unwrap();
+    eprintln!(
+        "understeer gradient {g:.3} deg/g to {SMALL_AY} m/s^2, {wide:.3} deg/g to {LINEAR_TO} m/s^2, bicycle {b:.3} deg/g"
+    );
     assert!((g - b).abs() < 0.03 * b, "{g} vs {b}");
+    // Over the whole linear range the tyres' saturation shows: a little
+    // more understeer, still within 6 % of the bicycle model, and every
+    // level up to 4 m/s^2 is steady (the pitch-heave mode ended the series
+    // at 2.49 m/s^2 before the attitude-coupling fix).
+    assert_eq!(pts.len(), (LINEAR_TO / iso4138::AY_STEP) as usize);
+    assert!(wide > g && (wide - b).abs() < 0.06 * b, "{wide} vs {b}");
     // The intercept is the Ackermann angle l / R at the steering wheel.
     let p = &setup.params;
     let ackermann = (p.wheelbase() / iso4138::RADIUS / p.steering.gear_ratio).to_degrees();
