@@ -6,7 +6,7 @@
 //! | `fmvss126` (alias `r140`) | [`fmvss126`] | ESC: slowly increasing steer for A, then sine with dwell from 1.5 A; yaw-rate ratios and lateral displacement |
 //! | `iso3888-1`, `iso3888-2` | [`iso3888`] | lane changes through cones laid out from the vehicle width: cones struck, the highest entry speed that passes (bisection) |
 //! | `iso4138` | [`iso4138`] | steady-state circular driving, constant radius: steering-wheel angle, sideslip, roll against a_y; understeer gradient |
-//! | `iso7401` | [`iso7401`] | lateral transient response: step-steer times and overshoot; yaw-rate gain and phase from continuous sines |
+//! | `iso7401` | [`iso7401`] | lateral transient response: step-steer times and overshoot; yaw-rate gain, phase and coherence from a random steer (H1, Welch-averaged; [`spectral`]), continuous sines as a cross-check |
 //!
 //! Every procedure runs the car once per [`Control`] variant (uncontrolled
 //! and with each of the paper's yaw controllers), and returns a

@@ -186,7 +186,7 @@ pub fn h1(
     let mut points = Vec::with_capacity(bins.len());
     let mut last_phase: Option<f64> = None;
     for (b, &k) in bins.iter().enumerate() {
-        let f = k as f64 * resolution;
+        let f = k as f64 / t_seg;
         if gxx[b] <= 1e-300 {
             return Err(SpectralError::NoInput(f));
         }
