@@ -68,9 +68,10 @@ fn an_oversteering_car_has_a_negative_gradient() {
         VehicleParams::from_file(&path).unwrap(),
         vec![Control::None],
     );
-    // Up to 1 m/s^2: above, the path follower's loop rings on this car
-    // (see docs/safety-tests.md).
-    let g = gradient(&points(&setup, 1.0), |p| p.steering_wheel_deg).unwrap();
+    // Up to 2 m/s^2 (the car holds the circle to 2.5 m/s^2 and leaves it
+    // at 3, near its critical speed; before the pitch-heave fix the path
+    // follower's loop rang above 1 m/s^2).
+    let g = gradient(&points(&setup, SMALL_AY), |p| p.steering_wheel_deg).unwrap();
     let b = bicycle_gradient(&setup);
     eprintln!("rear heavy: {g:.3} deg/g, bicycle {b:.3}");
     assert!(g < 0.0 && (g - b).abs() < 0.05 * b.abs(), "{g} vs {b}");
