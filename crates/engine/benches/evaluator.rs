@@ -77,12 +77,7 @@ fn bench_rhs(c: &mut Criterion) {
             black_box(&dx);
         })
     });
-    let (model_native, attached) = model.clone().with_native(
-        native::FINGERPRINT,
-        native::derivatives,
-        native::OUTPUTS_FINGERPRINT,
-        native::outputs,
-    );
+    let (model_native, attached) = model.clone().with_native_code(&native::CODE);
     assert!(attached, "benches/support/chain12_native.rs is stale");
     let mut ev_native = model_native.evaluator();
     c.bench_function("rhs/bond_graph_native_24_states", |bench| {

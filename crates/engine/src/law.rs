@@ -5,6 +5,7 @@
 //! combinations; nonlinear laws are trait objects supplied by the user (or
 //! one of the built-ins in [`builtin`](crate::builtin)).
 
+use std::any::Any;
 use std::fmt;
 use std::sync::Arc;
 
@@ -13,7 +14,7 @@ use std::sync::Arc;
 ///
 /// `output` must be the derivative of `energy` for the energy balance to
 /// hold: for a C element dE/dq = e, for an I element dE/dp = f.
-pub trait StorageFn: Send + Sync {
+pub trait StorageFn: Any + Send + Sync {
     /// The co-energy variable from the state: e = Phi(q) for C, f = Phi(p) for I.
     fn output(&self, state: f64) -> f64;
     /// The stored energy E(state), in J.
@@ -23,6 +24,16 @@ pub trait StorageFn: Send + Sync {
     /// LaTeX form of the law applied to `arg`.
     fn latex(&self, arg: &str) -> String {
         self.text(arg)
+    }
+    /// The Rust path of this law's concrete type, for generated code
+    /// ([`Model::rust_source`](crate::Model::rust_source)) to call it
+    /// directly (inlined) instead of through the trait object; `None` (the
+    /// default) keeps the call through the trait object. The path must name
+    /// this very type and be public from the crate that compiles the
+    /// generated code; generated code is only attached to a model whose law
+    /// has that type (checked by downcasting).
+    fn rust_type(&self) -> Option<&'static str> {
+        None
     }
 }
 
@@ -105,7 +116,7 @@ pub enum ResistorForm {
 /// flowing into the R element, so a passive law has `effort * flow >= 0`.
 /// `m` holds the values of the modulating signals, in the order they were
 /// given when the element was created.
-pub trait ResistorFn: Send + Sync {
+pub trait ResistorFn: Any + Send + Sync {
     /// Which causal forms are implemented.
     fn form(&self) -> ResistorForm {
         ResistorForm::Resistance
@@ -124,6 +135,16 @@ pub trait ResistorFn: Send + Sync {
     /// LaTeX form of the law.
     fn latex(&self, arg: &str, m: &[String]) -> String {
         self.text(arg, m)
+    }
+    /// The Rust path of this law's concrete type, for generated code
+    /// ([`Model::rust_source`](crate::Model::rust_source)) to call it
+    /// directly (inlined) instead of through the trait object; `None` (the
+    /// default) keeps the call through the trait object. The path must name
+    /// this very type and be public from the crate that compiles the
+    /// generated code; generated code is only attached to a model whose law
+    /// has that type (checked by downcasting).
+    fn rust_type(&self) -> Option<&'static str> {
+        None
     }
 }
 
@@ -178,7 +199,7 @@ impl fmt::Debug for ResistorLaw {
 /// The element-side convention holds port by port (flows into the field),
 /// so a passive field has sum_k e_k f_k >= 0. Typical use: a tyre, whose
 /// longitudinal and lateral forces both depend on both slips.
-pub trait RFieldFn: Send + Sync {
+pub trait RFieldFn: Any + Send + Sync {
     /// The number of ports.
     fn ports(&self) -> usize;
     /// Writes the port efforts into `efforts` (length [`ports`](Self::ports))
@@ -191,10 +212,20 @@ pub trait RFieldFn: Send + Sync {
     fn latex(&self, flows: &[String], m: &[String]) -> Vec<String> {
         self.text(flows, m)
     }
+    /// The Rust path of this law's concrete type, for generated code
+    /// ([`Model::rust_source`](crate::Model::rust_source)) to call it
+    /// directly (inlined) instead of through the trait object; `None` (the
+    /// default) keeps the call through the trait object. The path must name
+    /// this very type and be public from the crate that compiles the
+    /// generated code; generated code is only attached to a model whose law
+    /// has that type (checked by downcasting).
+    fn rust_type(&self) -> Option<&'static str> {
+        None
+    }
 }
 
 /// A function of signals, y = f(a_1, ..., a_n).
-pub trait SignalFn: Send + Sync {
+pub trait SignalFn: Any + Send + Sync {
     /// Evaluates the function. `args` has the arity the signal was made with.
     fn eval(&self, args: &[f64]) -> f64;
     /// Plain-text form applied to the named arguments.
@@ -203,17 +234,37 @@ pub trait SignalFn: Send + Sync {
     fn latex(&self, args: &[String]) -> String {
         self.text(args)
     }
+    /// The Rust path of this law's concrete type, for generated code
+    /// ([`Model::rust_source`](crate::Model::rust_source)) to call it
+    /// directly (inlined) instead of through the trait object; `None` (the
+    /// default) keeps the call through the trait object. The path must name
+    /// this very type and be public from the crate that compiles the
+    /// generated code; generated code is only attached to a model whose law
+    /// has that type (checked by downcasting).
+    fn rust_type(&self) -> Option<&'static str> {
+        None
+    }
 }
 
 /// A function of signals with several outputs (a block with several output
 /// ports), evaluated once for all of them: y_k = f_k(a_1, ..., a_n).
-pub trait VectorFn: Send + Sync {
+pub trait VectorFn: Any + Send + Sync {
     /// The number of outputs.
     fn outputs(&self) -> usize;
     /// Writes all outputs.
     fn eval(&self, args: &[f64], out: &mut [f64]);
     /// Plain-text forms of the outputs applied to the named arguments.
     fn text(&self, args: &[String]) -> Vec<String>;
+    /// The Rust path of this law's concrete type, for generated code
+    /// ([`Model::rust_source`](crate::Model::rust_source)) to call it
+    /// directly (inlined) instead of through the trait object; `None` (the
+    /// default) keeps the call through the trait object. The path must name
+    /// this very type and be public from the crate that compiles the
+    /// generated code; generated code is only attached to a model whose law
+    /// has that type (checked by downcasting).
+    fn rust_type(&self) -> Option<&'static str> {
+        None
+    }
 }
 
 /// sin and cos of one angle, from one `sin_cos` call: outputs [sin, cos].
@@ -239,6 +290,9 @@ impl VectorFn for SinCos {
     }
     fn text(&self, args: &[String]) -> Vec<String> {
         vec![format!("sin({})", args[0]), format!("cos({})", args[0])]
+    }
+    fn rust_type(&self) -> Option<&'static str> {
+        Some("bondsim_engine::SinCos")
     }
 }
 
@@ -266,7 +320,7 @@ impl<F: Fn(&[f64]) -> f64 + Send + Sync> ClosureFn<F> {
     }
 }
 
-impl<F: Fn(&[f64]) -> f64 + Send + Sync> SignalFn for ClosureFn<F> {
+impl<F: Fn(&[f64]) -> f64 + Send + Sync + 'static> SignalFn for ClosureFn<F> {
     fn eval(&self, args: &[f64]) -> f64 {
         (self.f)(args)
     }
@@ -298,7 +352,7 @@ impl<F: Fn(f64, &[f64]) -> f64 + Send + Sync> ClosureResistor<F> {
     }
 }
 
-impl<F: Fn(f64, &[f64]) -> f64 + Send + Sync> ResistorFn for ClosureResistor<F> {
+impl<F: Fn(f64, &[f64]) -> f64 + Send + Sync + 'static> ResistorFn for ClosureResistor<F> {
     fn effort(&self, flow: f64, m: &[f64]) -> f64 {
         (self.f)(flow, m)
     }

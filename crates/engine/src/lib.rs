@@ -77,5 +77,5 @@ pub use law::{
 };
 pub use linear_model::{LinearModel, LinearizeError, Mode, unwrap_degrees};
 pub use model::{Evaluator, Model, PowerBalance, SignalInfo};
-pub use native::{Constants, Laws, NativeFn};
+pub use native::{Constants, Laws, NativeCode, NativeFn, PrepareFn, typed_law};
 pub use signal::{Signal, SignalKind};

@@ -486,8 +486,13 @@ impl Evaluator {
 
     #[inline]
     fn derivatives_unchecked(&mut self, t: f64, x: &[f64], u: &[f64], dx: &mut [f64]) {
-        if let Some(f) = self.model.native.and_then(|n| n.derivatives) {
-            f(&self.model.inner.rhs.laws(), t, x, u, dx);
+        if let Some(n) = self
+            .model
+            .native
+            .as_ref()
+            .and_then(|n| n.derivatives.as_ref())
+        {
+            n.call(&self.model.inner.rhs, t, x, u, dx);
             return;
         }
         self.derivatives_interpreted(t, x, u, dx);
@@ -525,8 +530,8 @@ impl Evaluator {
 
     #[inline]
     fn outputs_unchecked(&mut self, t: f64, x: &[f64], u: &[f64], y: &mut [f64]) {
-        if let Some(f) = self.model.native.and_then(|n| n.outputs) {
-            f(&self.model.inner.out.laws(), t, x, u, y);
+        if let Some(n) = self.model.native.as_ref().and_then(|n| n.outputs.as_ref()) {
+            n.call(&self.model.inner.out, t, x, u, y);
             return;
         }
         self.outputs_interpreted(t, x, u, y);

@@ -19,9 +19,20 @@
 //! matches, so a model whose structure differs (a parameter that removes an
 //! element, a coefficient that folds to zero) silently keeps the
 //! interpreter.
+//!
+//! A law that names its concrete type ([`StorageFn::rust_type`] and the
+//! like) is called by that type, not through its trait object, so the
+//! compiler inlines it into the generated code: no indirect call, no
+//! arguments passed through memory, no spilling of the caller's live
+//! values around the call. The generated file then also has a function
+//! that takes those laws from a model by downcasting them once, when the
+//! code is attached ([`Model::with_native_code`]); a model whose law has
+//! another type keeps the interpreter. The law's own code runs either
+//! way, so the results are the same to the bit.
 //! The generated code reproduces the interpreter's arithmetic exactly (same
 //! operations in the same order), so both give bit-identical results.
 
+use std::any::Any;
 use std::fmt::Write as _;
 use std::sync::Arc;
 
@@ -45,6 +56,10 @@ pub struct Laws<'a> {
     /// The tape's numeric constants (linear coefficients, scales, offsets),
     /// in the order the generated code reads them.
     pub constants: &'a [f64],
+    /// The laws generated code calls by their concrete types, as its
+    /// [`PrepareFn`] made them when the code was attached (`None` when the
+    /// code has none).
+    pub prepared: Option<&'a (dyn Any + Send + Sync)>,
 }
 
 /// How generated code gets the tape's numeric constants.
@@ -62,11 +77,89 @@ pub enum Constants {
 /// A generated derivative function: `dx = f(t, x, u)` with the model's laws.
 pub type NativeFn = fn(&Laws<'_>, f64, &[f64], &[f64], &mut [f64]);
 
+/// A generated function that takes the laws a [`NativeFn`] calls by their
+/// concrete types from a model's laws ([`Laws::prepared`] is `None`
+/// then), or `None` if one of them has another type.
+pub type PrepareFn = fn(&Laws<'_>) -> Option<Arc<dyn Any + Send + Sync>>;
+
+/// Everything a generated file provides, as its constant `CODE`, for
+/// [`Model::with_native_code`].
+#[derive(Clone, Copy)]
+pub struct NativeCode {
+    /// The fingerprint of the derivative tape (exact or structural).
+    pub fingerprint: u64,
+    /// `dx = f(t, x, u)`.
+    pub derivatives: NativeFn,
+    /// Its typed laws, if it calls any by type.
+    pub derivatives_laws: Option<PrepareFn>,
+    /// The fingerprint of the output tape.
+    pub outputs_fingerprint: u64,
+    /// `y = g(t, x, u)`.
+    pub outputs: NativeFn,
+    /// Its typed laws, if it calls any by type.
+    pub outputs_laws: Option<PrepareFn>,
+}
+
+/// `law` as its concrete type `T`, or `None`: what a generated
+/// [`PrepareFn`] calls for each typed law (a law trait object coerces to
+/// the argument).
+pub fn typed_law<T: Any + Send + Sync>(law: Arc<dyn Any + Send + Sync>) -> Option<Arc<T>> {
+    law.downcast().ok()
+}
+
+/// One attached generated function and the typed laws it was given.
+#[derive(Clone)]
+pub(crate) struct NativeTape {
+    pub f: NativeFn,
+    pub laws: Option<Arc<dyn Any + Send + Sync>>,
+}
+
 /// The attached native functions.
-#[derive(Clone, Copy, Default)]
+#[derive(Clone, Default)]
 pub(crate) struct Native {
-    pub derivatives: Option<NativeFn>,
-    pub outputs: Option<NativeFn>,
+    pub derivatives: Option<NativeTape>,
+    pub outputs: Option<NativeTape>,
+}
+
+impl NativeTape {
+    /// Calls the function with `program`'s laws.
+    #[inline]
+    pub(crate) fn call(&self, program: &Program, t: f64, x: &[f64], u: &[f64], out: &mut [f64]) {
+        let mut laws = program.laws();
+        laws.prepared = self.laws.as_deref();
+        (self.f)(&laws, t, x, u, out);
+    }
+}
+
+/// Which of a tape's laws generated code calls by type: (field name in
+/// the typed-laws struct, its Rust type) per law, by kind.
+struct TypedLaws {
+    storage: Vec<Option<&'static str>>,
+    resistors: Vec<Option<&'static str>>,
+    fields: Vec<Option<&'static str>>,
+    functions: Vec<Option<&'static str>>,
+    vectors: Vec<Option<&'static str>>,
+}
+
+impl TypedLaws {
+    /// (kind, index, field name, type) of every typed law.
+    fn list(&self) -> Vec<(&'static str, usize, String, &'static str)> {
+        let mut v = Vec::new();
+        for (kind, laws) in [
+            ("storage", &self.storage),
+            ("resistors", &self.resistors),
+            ("fields", &self.fields),
+            ("functions", &self.functions),
+            ("vectors", &self.vectors),
+        ] {
+            for (i, t) in laws.iter().enumerate() {
+                if let Some(t) = t {
+                    v.push((kind, i, format!("{kind}{i}"), *t));
+                }
+            }
+        }
+        v
+    }
 }
 
 impl Program {
@@ -78,6 +171,17 @@ impl Program {
             functions: &self.fns,
             vectors: &self.vector_fns,
             constants: &self.constants,
+            prepared: None,
+        }
+    }
+
+    fn typed_laws(&self) -> TypedLaws {
+        TypedLaws {
+            storage: self.storage_laws.iter().map(|l| l.rust_type()).collect(),
+            resistors: self.resistor_laws.iter().map(|l| l.rust_type()).collect(),
+            fields: self.fields.iter().map(|l| l.rust_type()).collect(),
+            functions: self.fns.iter().map(|l| l.rust_type()).collect(),
+            vectors: self.vector_fns.iter().map(|l| l.rust_type()).collect(),
         }
     }
 
@@ -222,6 +326,18 @@ impl Program {
 
     /// The tape as the body of a Rust function.
     pub(crate) fn rust_body(&self, inline: bool) -> String {
+        let typed = self.typed_laws();
+        // A law call: by type (`Trait::method(&*p.kindI, ...)`) or through
+        // the trait object (`laws.kind[I].method(...)`).
+        let call = |kind: &str,
+                    types: &[Option<&'static str>],
+                    i: u32,
+                    tr: &str,
+                    method: &str,
+                    a: String| match types[i as usize] {
+            Some(_) => format!("bondsim_engine::{tr}::{method}(&*p.{kind}{i}, {a})"),
+            None => format!("laws.{kind}[{i}].{method}({a})"),
+        };
         let next = std::cell::Cell::new(0usize);
         let f = |v: f64| {
             if inline {
@@ -296,7 +412,7 @@ impl Program {
                     let _ = writeln!(s, "    let {} = {ka} / {};", r(dst), r(b));
                 }
                 Op::Storage { dst, law, x, k } => {
-                    let call = format!("laws.storage[{law}].output({})", r(x));
+                    let call = call("storage", &typed.storage, law, "StorageFn", "output", r(x));
                     let _ = writeln!(s, "    let {} = {};", r(dst), scaled(inline, k, &call, &f));
                 }
                 Op::Resistor {
@@ -313,9 +429,13 @@ impl Program {
                     // Constants in the interpreter's order: out_k, then arg_k.
                     let out = if inline { None } else { Some(f(out_k)) };
                     let argument = scaled(inline, arg_k, &r(arg), &f);
-                    let call = format!(
-                        "laws.resistors[{law}].{method}({argument}, &[{}])",
-                        args(start, len)
+                    let call = call(
+                        "resistors",
+                        &typed.resistors,
+                        law,
+                        "ResistorFn",
+                        method,
+                        format!("{argument}, &[{}]", args(start, len)),
                     );
                     let text = match out {
                         Some(o) => format!("{o} * {call}"),
@@ -331,12 +451,19 @@ impl Program {
                     m,
                 } => {
                     let _ = writeln!(s, "    let mut o{dst} = [0.0_f64; {n}];");
-                    let _ = writeln!(
-                        s,
-                        "    laws.fields[{law}].efforts(&[{}], &[{}], &mut o{dst});",
-                        args(start, n),
-                        args(start + n, m)
+                    let c = call(
+                        "fields",
+                        &typed.fields,
+                        law,
+                        "RFieldFn",
+                        "efforts",
+                        format!(
+                            "&[{}], &[{}], &mut o{dst}",
+                            args(start, n),
+                            args(start + n, m)
+                        ),
                     );
+                    let _ = writeln!(s, "    {c};");
                     for k in 0..n {
                         let _ = writeln!(s, "    let {} = o{dst}[{k}];", r(dst + k));
                     }
@@ -347,12 +474,15 @@ impl Program {
                     start,
                     len,
                 } => {
-                    let _ = writeln!(
-                        s,
-                        "    let {} = laws.functions[{id}].eval(&[{}]);",
-                        r(dst),
-                        args(start, len)
+                    let c = call(
+                        "functions",
+                        &typed.functions,
+                        id,
+                        "SignalFn",
+                        "eval",
+                        format!("&[{}]", args(start, len)),
                     );
+                    let _ = writeln!(s, "    let {} = {c};", r(dst));
                 }
                 Op::Vector {
                     dst,
@@ -362,11 +492,15 @@ impl Program {
                     n,
                 } => {
                     let _ = writeln!(s, "    let mut o{dst} = [0.0_f64; {n}];");
-                    let _ = writeln!(
-                        s,
-                        "    laws.vectors[{id}].eval(&[{}], &mut o{dst});",
-                        args(start, len)
+                    let c = call(
+                        "vectors",
+                        &typed.vectors,
+                        id,
+                        "VectorFn",
+                        "eval",
+                        format!("&[{}], &mut o{dst}", args(start, len)),
                     );
+                    let _ = writeln!(s, "    {c};");
                     for k in 0..n {
                         let _ = writeln!(s, "    let {} = o{dst}[{k}];", r(dst + k));
                     }
@@ -466,18 +600,21 @@ impl Model {
     pub fn rust_source(&self, constants: Constants) -> String {
         let inline = constants == Constants::Inline;
         let mut s = String::new();
-        for (name, p, fp, what) in [
+        let mut prepare = Vec::new();
+        for (name, p, fp, what, laws_type) in [
             (
                 "derivatives",
                 &self.inner.rhs,
                 "FINGERPRINT",
                 "x' = f(t, x, u)",
+                "DerivativesLaws",
             ),
             (
                 "outputs",
                 &self.inner.out,
                 "OUTPUTS_FINGERPRINT",
                 "y = g(t, x, u)",
+                "OutputsLaws",
             ),
         ] {
             let _ = writeln!(
@@ -490,6 +627,30 @@ impl Model {
                     p.fingerprint()
                 }
             );
+            let typed = p.typed_laws().list();
+            if !typed.is_empty() {
+                let _ = writeln!(
+                    s,
+                    "/// The laws `{name}` calls by their types (inlined).\npub struct {laws_type} {{"
+                );
+                for (_, _, field, ty) in &typed {
+                    let _ = writeln!(s, "    {field}: std::sync::Arc<{ty}>,");
+                }
+                let _ = writeln!(
+                    s,
+                    "}}\n\n/// The laws `{name}` calls by type, taken from a model's laws; `None` if one has another type.\npub fn {name}_laws(laws: &bondsim_engine::Laws<'_>) -> Option<std::sync::Arc<dyn std::any::Any + Send + Sync>> {{\n    Some(std::sync::Arc::new({laws_type} {{"
+                );
+                for (kind, i, field, _) in &typed {
+                    let _ = writeln!(
+                        s,
+                        "        {field}: bondsim_engine::typed_law(laws.{kind}.get({i})?.clone())?,"
+                    );
+                }
+                let _ = writeln!(s, "    }}))\n}}\n");
+                prepare.push(format!("Some({name}_laws)"));
+            } else {
+                prepare.push("None".to_string());
+            }
             let _ = writeln!(
                 s,
                 "/// {what}, generated from the compiled bond-graph tape.\n#[allow(unused_variables, unused_comparisons, clippy::all)]\n#[inline(never)]\npub fn {name}(laws: &bondsim_engine::Laws<'_>, t: f64, x: &[f64], u: &[f64], out: &mut [f64]) {{"
@@ -501,9 +662,20 @@ impl Model {
                 p.n_inputs,
                 p.roots.len()
             );
+            if !typed.is_empty() {
+                let _ = writeln!(
+                    s,
+                    "    let p: &{laws_type} = laws.prepared.and_then(|p| p.downcast_ref()).expect(\"`{name}` calls its laws by type: attach it with `Model::with_native_code`\");"
+                );
+            }
             s.push_str(&p.rust_body(inline));
             s.push_str("}\n\n");
         }
+        let _ = writeln!(
+            s,
+            "/// This file's code, for `Model::with_native_code`.\npub const CODE: bondsim_engine::NativeCode = bondsim_engine::NativeCode {{\n    fingerprint: FINGERPRINT,\n    derivatives,\n    derivatives_laws: {},\n    outputs_fingerprint: OUTPUTS_FINGERPRINT,\n    outputs,\n    outputs_laws: {},\n}};",
+            prepare[0], prepare[1]
+        );
         s
     }
 
@@ -514,23 +686,64 @@ impl Model {
     /// [`Constants::Inline`]), `outputs` likewise; what does not match keeps
     /// the interpreter. Returns the model and whether the derivative
     /// function was attached.
+    ///
+    /// For code that calls no law by its type; code that does must be
+    /// attached with [`Model::with_native_code`] (its functions panic
+    /// otherwise).
     pub fn with_native(
-        mut self,
+        self,
         fingerprint: u64,
         derivatives: NativeFn,
         outputs_fingerprint: u64,
         outputs: NativeFn,
     ) -> (Model, bool) {
-        let mut native = self.native.unwrap_or_default();
+        self.with_native_code(&NativeCode {
+            fingerprint,
+            derivatives,
+            derivatives_laws: None,
+            outputs_fingerprint,
+            outputs,
+            outputs_laws: None,
+        })
+    }
+
+    /// This model with a generated file's functions attached (its constant
+    /// `CODE`), each if its fingerprint matches (as for
+    /// [`Model::with_native`]) and the laws it calls by type have those
+    /// types in this model; what does not match keeps the interpreter.
+    /// Returns the model and whether the derivative function was attached.
+    pub fn with_native_code(mut self, code: &NativeCode) -> (Model, bool) {
+        let mut native = self.native.take().unwrap_or_default();
         let (rhs, out) = (&self.inner.rhs, &self.inner.out);
-        let attached = fingerprint == rhs.fingerprint() || fingerprint == rhs.exact_fingerprint();
+        let tape = |p: &Program, fp: u64, f: NativeFn, prepare: Option<PrepareFn>| {
+            if fp != p.fingerprint() && fp != p.exact_fingerprint() {
+                return None;
+            }
+            match prepare {
+                None => Some(NativeTape { f, laws: None }),
+                Some(prepare) => prepare(&p.laws()).map(|laws| NativeTape {
+                    f,
+                    laws: Some(laws),
+                }),
+            }
+        };
+        let derivatives = tape(
+            rhs,
+            code.fingerprint,
+            code.derivatives,
+            code.derivatives_laws,
+        );
+        let attached = derivatives.is_some();
         if attached {
-            native.derivatives = Some(derivatives);
+            native.derivatives = derivatives;
         }
-        if outputs_fingerprint == out.fingerprint()
-            || outputs_fingerprint == out.exact_fingerprint()
-        {
-            native.outputs = Some(outputs);
+        if let Some(o) = tape(
+            out,
+            code.outputs_fingerprint,
+            code.outputs,
+            code.outputs_laws,
+        ) {
+            native.outputs = Some(o);
         }
         self.native = Some(native);
         (self, attached)
@@ -538,7 +751,9 @@ impl Model {
 
     /// True if a generated derivative function is attached.
     pub fn has_native(&self) -> bool {
-        self.native.is_some_and(|n| n.derivatives.is_some())
+        self.native
+            .as_ref()
+            .is_some_and(|n| n.derivatives.is_some())
     }
 }
 

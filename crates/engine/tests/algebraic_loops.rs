@@ -286,12 +286,7 @@ fn generated_loop_code_is_bit_identical_and_serves_other_resistances() {
     // structure and still matches the closed form.
     for rp1 in [RP[0], 0.7, 30.0] {
         let model = native_ladder(rp1);
-        let (model, attached) = model.with_native(
-            native::FINGERPRINT,
-            native::derivatives,
-            native::OUTPUTS_FINGERPRINT,
-            native::outputs,
-        );
+        let (model, attached) = model.with_native_code(&native::CODE);
         assert!(attached && model.has_native(), "rp1 = {rp1}");
         let (vt, rt) = thevenin(12.0, &RS, &[rp1, RP[1], RP[2]]);
         let mut ev = model.evaluator();

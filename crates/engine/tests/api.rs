@@ -9,7 +9,7 @@ mod support;
 
 #[path = "../benches/support/chain12_native.rs"]
 #[rustfmt::skip]
-#[allow(clippy::all, unused_parens)]
+#[allow(clippy::all, unused_parens, dead_code)] // `CODE` unused: this test attaches with `with_native`
 mod native;
 
 use bondsim_engine::{BondGraph, BuildError, ModelError, ResistorLaw, StorageLaw};

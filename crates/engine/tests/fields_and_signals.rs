@@ -120,3 +120,72 @@ fn set_modulation_checks_its_element() {
     let v = g.flow_of("speed", "m/s", bm).unwrap();
     assert!(g.set_modulation(m, &[v]).is_err());
 }
+
+/// Generated code calls a law that names its type (`SinCos`) by that type
+/// and one that does not (the test's `Coupled` field) through its trait
+/// object; `with_native_code` hands the generated function the laws its
+/// `PrepareFn` took from the model, and keeps the interpreter when they
+/// have other types.
+#[test]
+fn typed_laws_are_prepared_once_and_checked_when_attached() {
+    use bondsim_engine::{Constants, Laws, NativeCode, typed_law};
+    use std::any::Any;
+    let mut g = BondGraph::new();
+    let t = g.time().unwrap();
+    let sc = g
+        .vector_function(&[("sin_t", "1"), ("cos_t", "1")], &[t], Arc::new(SinCos))
+        .unwrap();
+    let src = g.mse("push", sc[0]).unwrap();
+    let j1 = g.one("v1").unwrap();
+    let j2 = g.one("v2").unwrap();
+    let m1 = g.inertia("m1", StorageLaw::Linear(0.5), "kg m/s").unwrap();
+    let m2 = g.inertia("m2", StorageLaw::Linear(0.2), "kg m/s").unwrap();
+    g.bond(src, j1).unwrap();
+    g.bond(j1, m1).unwrap();
+    g.bond(j2, m2).unwrap();
+    let b = [[3.0, 1.0], [1.0, 2.0]];
+    let field = g.r_field("damper", Arc::new(Coupled { b }), &[]).unwrap();
+    g.bond(j1, field.port(1)).unwrap();
+    g.bond(j2, field.port(2)).unwrap();
+    let model = g.compile().unwrap();
+    let source = model.rust_source(Constants::Table);
+    assert!(
+        source.contains("vectors0: std::sync::Arc<bondsim_engine::SinCos>"),
+        "{source}"
+    );
+    assert!(source.contains("bondsim_engine::VectorFn::eval(&*p.vectors0, &[r0]"));
+    assert!(source.contains("laws.fields[0].efforts("), "{source}");
+    assert!(source.contains("derivatives_laws: Some(derivatives_laws)"));
+
+    // The plumbing, with hand-written stand-ins for the generated pieces.
+    fn prepare(laws: &Laws<'_>) -> Option<Arc<dyn Any + Send + Sync>> {
+        let sin_cos: Arc<SinCos> = typed_law(laws.vectors.first()?.clone())?;
+        Some(sin_cos)
+    }
+    fn refuse(_: &Laws<'_>) -> Option<Arc<dyn Any + Send + Sync>> {
+        None
+    }
+    fn derivatives(laws: &Laws<'_>, _t: f64, _x: &[f64], _u: &[f64], out: &mut [f64]) {
+        let typed = laws.prepared.and_then(|p| p.downcast_ref::<SinCos>());
+        out.fill(if typed.is_some() { 42.0 } else { -1.0 });
+    }
+    let code = |derivatives_laws| NativeCode {
+        fingerprint: model.fingerprint(),
+        derivatives,
+        derivatives_laws,
+        outputs_fingerprint: 0,
+        outputs: derivatives,
+        outputs_laws: None,
+    };
+    let (native, attached) = model.clone().with_native_code(&code(Some(prepare)));
+    assert!(attached && native.has_native());
+    let mut dx = [0.0; 2];
+    native
+        .evaluator()
+        .derivatives(0.3, &[1.0, 2.0], &[], &mut dx);
+    assert_eq!(dx, [42.0, 42.0]);
+    let (kept, attached) = model.clone().with_native_code(&code(Some(refuse)));
+    assert!(!attached && !kept.has_native());
+    kept.evaluator().derivatives(0.3, &[1.0, 2.0], &[], &mut dx);
+    assert_ne!(dx[0], 42.0);
+}

@@ -39,12 +39,7 @@ fn generated_chain_code_is_current() {
 #[test]
 fn native_chain_is_bit_identical_and_only_for_its_tape() {
     let model = support::chain(12, true).compile().unwrap();
-    let (native_model, attached) = model.clone().with_native(
-        native::FINGERPRINT,
-        native::derivatives,
-        native::OUTPUTS_FINGERPRINT,
-        native::outputs,
-    );
+    let (native_model, attached) = model.clone().with_native_code(&native::CODE);
     assert!(attached && native_model.has_native());
     let mut a = native_model.evaluator();
     let n = model.state_count();
@@ -62,11 +57,6 @@ fn native_chain_is_bit_identical_and_only_for_its_tape() {
     }
     // A chain of another length has another tape: the code is not attached.
     let other = support::chain(11, true).compile().unwrap();
-    let (other, attached) = other.with_native(
-        native::FINGERPRINT,
-        native::derivatives,
-        native::OUTPUTS_FINGERPRINT,
-        native::outputs,
-    );
+    let (other, attached) = other.with_native_code(&native::CODE);
     assert!(!attached && !other.has_native());
 }

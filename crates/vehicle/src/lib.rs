@@ -14,6 +14,11 @@
 //!
 //! Units are SI throughout; axes are ISO 8855 (x forward, y left, z up).
 
+// The generated code in `native` names the laws by their paths from
+// outside (`bondsim_vehicle::fragments::laws::...`), as the engine's
+// generator writes them; this makes those paths valid inside the crate.
+extern crate self as bondsim_vehicle;
+
 pub mod assembly;
 pub mod corner;
 pub mod error;

@@ -46,23 +46,11 @@ impl Vehicle {
     ) -> Result<Self, VehicleError> {
         let mut car = Self::interpreted(params, options)?;
         use crate::native::{default_vehicle as exact, vehicle_structure as general};
-        let (model, attached) = car.model.clone().with_native(
-            exact::FINGERPRINT,
-            exact::derivatives,
-            exact::OUTPUTS_FINGERPRINT,
-            exact::outputs,
-        );
+        let (model, attached) = car.model.clone().with_native_code(&exact::CODE);
         car.model = if attached {
             model
         } else {
-            car.model
-                .with_native(
-                    general::FINGERPRINT,
-                    general::derivatives,
-                    general::OUTPUTS_FINGERPRINT,
-                    general::outputs,
-                )
-                .0
+            car.model.with_native_code(&general::CODE).0
         };
         Ok(car)
     }

@@ -34,3 +34,12 @@ pub fn outputs(laws: &bondsim_engine::Laws<'_>, t: f64, x: &[f64], u: &[f64], ou
     let r2 = x[1];
 }
 
+/// This file's code, for `Model::with_native_code`.
+pub const CODE: bondsim_engine::NativeCode = bondsim_engine::NativeCode {
+    fingerprint: FINGERPRINT,
+    derivatives,
+    derivatives_laws: None,
+    outputs_fingerprint: OUTPUTS_FINGERPRINT,
+    outputs,
+    outputs_laws: None,
+};

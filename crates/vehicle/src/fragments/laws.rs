@@ -3,6 +3,10 @@
 //! Each law documents the element-side convention the engine uses: flow and
 //! effort are taken with power flowing *into* the element, so a passive law
 //! has effort * flow >= 0.
+//!
+//! Every law names its type ([`StorageFn::rust_type`] and the like), so
+//! the generated vehicle code ([`crate::native`]) calls it directly and
+//! the compiler inlines it.
 
 use std::sync::Arc;
 
@@ -19,6 +23,7 @@ pub struct TyreSpringLaw {
 }
 
 impl StorageFn for TyreSpringLaw {
+    #[inline]
     fn output(&self, q: f64) -> f64 {
         self.stiffness * q.max(0.0)
     }
@@ -31,6 +36,9 @@ impl StorageFn for TyreSpringLaw {
     }
     fn latex(&self, arg: &str) -> String {
         format!("{} \\max\\left({arg}, 0\\right)", self.stiffness)
+    }
+    fn rust_type(&self) -> Option<&'static str> {
+        Some("bondsim_vehicle::fragments::laws::TyreSpringLaw")
     }
 }
 
@@ -95,6 +103,9 @@ impl RFieldFn for TyreFieldLaw {
             format!("-F_{{\\mathrm{{L}}}}{args}"),
             format!("-F_{{\\mathrm{{C}}}}{args}"),
         ]
+    }
+    fn rust_type(&self) -> Option<&'static str> {
+        Some("bondsim_vehicle::fragments::laws::TyreFieldLaw")
     }
 }
 
@@ -172,6 +183,9 @@ impl RFieldFn for RelaxedTyreFieldLaw {
             format!("-F_{{\\mathrm{{C}}}}{args}"),
         ]
     }
+    fn rust_type(&self) -> Option<&'static str> {
+        Some("bondsim_vehicle::fragments::laws::RelaxedTyreFieldLaw")
+    }
 }
 
 /// The carcass deflection rates of the relaxation-length tyre
@@ -213,6 +227,9 @@ impl VectorFn for CarcassRates {
                 a[1], a[4], r.length_lat, r.damping_time, r.length_lat
             ),
         ]
+    }
+    fn rust_type(&self) -> Option<&'static str> {
+        Some("bondsim_vehicle::fragments::laws::CarcassRates")
     }
 }
 
@@ -301,6 +318,7 @@ pub fn stiction_torque(omega: f64, capacity: f64, stick_speed: f64, wheel_torque
 }
 
 impl ResistorFn for BrakeFrictionLaw {
+    #[inline]
     fn effort(&self, omega: f64, m: &[f64]) -> f64 {
         self.torque(omega, m[0], m[1])
     }
@@ -310,6 +328,9 @@ impl ResistorFn for BrakeFrictionLaw {
             "clamp({} + {capacity} / {} * {arg}, -{capacity}, {capacity})",
             m[1], self.stick_speed
         )
+    }
+    fn rust_type(&self) -> Option<&'static str> {
+        Some("bondsim_vehicle::fragments::laws::BrakeFrictionLaw")
     }
 }
 
@@ -326,6 +347,7 @@ pub struct RollingResistanceLaw {
 }
 
 impl ResistorFn for RollingResistanceLaw {
+    #[inline]
     fn effort(&self, omega: f64, m: &[f64]) -> f64 {
         self.coefficient * m[0].max(0.0) * (omega / self.speed).tanh()
     }
@@ -334,6 +356,9 @@ impl ResistorFn for RollingResistanceLaw {
             "{} * max({}, 0) * tanh({arg} / {})",
             self.coefficient, m[0], self.speed
         )
+    }
+    fn rust_type(&self) -> Option<&'static str> {
+        Some("bondsim_vehicle::fragments::laws::RollingResistanceLaw")
     }
 }
 
@@ -356,6 +381,9 @@ impl ResistorFn for NoForce {
     fn text(&self, _arg: &str, _m: &[String]) -> String {
         "0".to_string()
     }
+    fn rust_type(&self) -> Option<&'static str> {
+        Some("bondsim_vehicle::fragments::laws::NoForce")
+    }
 }
 
 /// A slip quantity v / d(v_l) with the low-speed regularisation of the tyre
@@ -369,11 +397,15 @@ pub struct SlipFn {
 }
 
 impl SignalFn for SlipFn {
+    #[inline]
     fn eval(&self, a: &[f64]) -> f64 {
         self.sign * a[0] / regularised_speed(a[1], self.v_eps)
     }
     fn text(&self, a: &[String]) -> String {
         let s = if self.sign < 0.0 { "-" } else { "" };
         format!("{s}{} / d({})", a[0], a[1])
+    }
+    fn rust_type(&self) -> Option<&'static str> {
+        Some("bondsim_vehicle::fragments::laws::SlipFn")
     }
 }

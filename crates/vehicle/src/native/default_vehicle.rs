@@ -4,11 +4,50 @@
 /// Exact fingerprint of the tape `derivatives` was generated from.
 pub const FINGERPRINT: u64 = 0x3d053949c0741531;
 
+/// The laws `derivatives` calls by their types (inlined).
+pub struct DerivativesLaws {
+    storage0: std::sync::Arc<bondsim_vehicle::fragments::laws::TyreSpringLaw>,
+    storage1: std::sync::Arc<bondsim_vehicle::fragments::laws::TyreSpringLaw>,
+    storage2: std::sync::Arc<bondsim_vehicle::fragments::laws::TyreSpringLaw>,
+    storage3: std::sync::Arc<bondsim_vehicle::fragments::laws::TyreSpringLaw>,
+    resistors0: std::sync::Arc<bondsim_vehicle::fragments::laws::BrakeFrictionLaw>,
+    resistors1: std::sync::Arc<bondsim_vehicle::fragments::laws::BrakeFrictionLaw>,
+    resistors2: std::sync::Arc<bondsim_vehicle::fragments::laws::BrakeFrictionLaw>,
+    resistors3: std::sync::Arc<bondsim_vehicle::fragments::laws::BrakeFrictionLaw>,
+    fields0: std::sync::Arc<bondsim_vehicle::fragments::laws::TyreFieldLaw>,
+    fields1: std::sync::Arc<bondsim_vehicle::fragments::laws::TyreFieldLaw>,
+    fields2: std::sync::Arc<bondsim_vehicle::fragments::laws::TyreFieldLaw>,
+    fields3: std::sync::Arc<bondsim_vehicle::fragments::laws::TyreFieldLaw>,
+    vectors0: std::sync::Arc<bondsim_engine::SinCos>,
+    vectors1: std::sync::Arc<bondsim_engine::SinCos>,
+}
+
+/// The laws `derivatives` calls by type, taken from a model's laws; `None` if one has another type.
+pub fn derivatives_laws(laws: &bondsim_engine::Laws<'_>) -> Option<std::sync::Arc<dyn std::any::Any + Send + Sync>> {
+    Some(std::sync::Arc::new(DerivativesLaws {
+        storage0: bondsim_engine::typed_law(laws.storage.get(0)?.clone())?,
+        storage1: bondsim_engine::typed_law(laws.storage.get(1)?.clone())?,
+        storage2: bondsim_engine::typed_law(laws.storage.get(2)?.clone())?,
+        storage3: bondsim_engine::typed_law(laws.storage.get(3)?.clone())?,
+        resistors0: bondsim_engine::typed_law(laws.resistors.get(0)?.clone())?,
+        resistors1: bondsim_engine::typed_law(laws.resistors.get(1)?.clone())?,
+        resistors2: bondsim_engine::typed_law(laws.resistors.get(2)?.clone())?,
+        resistors3: bondsim_engine::typed_law(laws.resistors.get(3)?.clone())?,
+        fields0: bondsim_engine::typed_law(laws.fields.get(0)?.clone())?,
+        fields1: bondsim_engine::typed_law(laws.fields.get(1)?.clone())?,
+        fields2: bondsim_engine::typed_law(laws.fields.get(2)?.clone())?,
+        fields3: bondsim_engine::typed_law(laws.fields.get(3)?.clone())?,
+        vectors0: bondsim_engine::typed_law(laws.vectors.get(0)?.clone())?,
+        vectors1: bondsim_engine::typed_law(laws.vectors.get(1)?.clone())?,
+    }))
+}
+
 /// x' = f(t, x, u), generated from the compiled bond-graph tape.
 #[allow(unused_variables, unused_comparisons, clippy::all)]
 #[inline(never)]
 pub fn derivatives(laws: &bondsim_engine::Laws<'_>, t: f64, x: &[f64], u: &[f64], out: &mut [f64]) {
     assert!(x.len() >= 31 && u.len() >= 18 && out.len() >= 31);
+    let p: &DerivativesLaws = laws.prepared.and_then(|p| p.downcast_ref()).expect("`derivatives` calls its laws by type: attach it with `Model::with_native_code`");
     let r0 = t;
     let r1 = x[0];
     let r2 = x[1];
@@ -62,7 +101,7 @@ pub fn derivatives(laws: &bondsim_engine::Laws<'_>, t: f64, x: &[f64], u: &[f64]
     let r50 = -0.0004263428734656985_f64 * r2 * r6;
     let r51 = 0.0004092892283260889_f64 * r3 * r5;
     let mut o52 = [0.0_f64; 2];
-    laws.vectors[0].eval(&[r27], &mut o52);
+    bondsim_engine::VectorFn::eval(&*p.vectors0, &[r27], &mut o52);
     let r52 = o52[0];
     let r53 = o52[1];
     let r54 = 0.0_f64 + ((0.0006609385327164573_f64 * r1 + -0.0002251090755793489_f64 * r5) + -0.0003282840125685879_f64 * r6);
@@ -71,12 +110,12 @@ pub fn derivatives(laws: &bondsim_engine::Laws<'_>, t: f64, x: &[f64], u: &[f64]
     let r57 = r56 * r52;
     let r58 = (-r54) * r52;
     let r59 = r56 * r53;
-    let r60 = laws.storage[0].output(r10);
+    let r60 = bondsim_engine::StorageFn::output(&*p.storage0, r10);
     let r61 = 0.0_f64 + ((-0.16410256410256413_f64 * r11 + r55) + r57);
     let r62 = 0.0_f64 + ((-0.027102572395487957_f64 * r7 + -0.0009836065573770492_f64 * r36) + (r58 + r59));
     let r63 = 0.0_f64 + (r55 + r57);
     let mut o64 = [0.0_f64; 2];
-    laws.fields[0].efforts(&[r61, r62], &[r63, r60], &mut o64);
+    bondsim_engine::RFieldFn::efforts(&*p.fields0, &[r61, r62], &[r63, r60], &mut o64);
     let r64 = o64[0];
     let r65 = o64[1];
     let r66 = r64 * r53;
@@ -88,31 +127,31 @@ pub fn derivatives(laws: &bondsim_engine::Laws<'_>, t: f64, x: &[f64], u: &[f64]
     let r72 = 0.0_f64 + ((0.0006609385327164573_f64 * r1 + -0.0002251090755793489_f64 * r5) + 0.0003282840125685879_f64 * r6);
     let r73 = r72 * r53;
     let r74 = (-r72) * r52;
-    let r75 = laws.storage[1].output(r14);
+    let r75 = bondsim_engine::StorageFn::output(&*p.storage1, r14);
     let r76 = 0.0_f64 + ((-0.16410256410256413_f64 * r15 + r57) + r73);
     let r77 = 0.0_f64 + ((-0.027102572395487957_f64 * r7 + -0.0009836065573770492_f64 * r36) + (r59 + r74));
     let r78 = 0.0_f64 + (r57 + r73);
     let mut o79 = [0.0_f64; 2];
-    laws.fields[1].efforts(&[r76, r77], &[r78, r75], &mut o79);
+    bondsim_engine::RFieldFn::efforts(&*p.fields1, &[r76, r77], &[r78, r75], &mut o79);
     let r79 = o79[0];
     let r80 = o79[1];
     let r81 = r79 * r53;
     let r82 = (-r80) * r52;
     let r83 = 0.0_f64 + (((0.3139458030403172_f64 * r3 + -12.363352420614262_f64 * r13) + (-0.5739415623136553_f64 * r4 - r43)) + ((-0.2274624886422239_f64 * r5 + 475.0_f64 * r68) + (-14900.0_f64 * r12 + 475.0_f64 * r69)));
     let r84 = (-r83) * r25;
-    let r85 = laws.storage[2].output(r18);
+    let r85 = bondsim_engine::StorageFn::output(&*p.storage2, r18);
     let r86 = 0.0_f64 + ((0.0006609385327164573_f64 * r1 + -0.0002251090755793489_f64 * r5) + (-0.0003282840125685879_f64 * r6 + -0.16410256410256413_f64 * r19));
     let r87 = 0.0_f64 + ((0.0006609385327164573_f64 * r2 + 0.0008630700185167751_f64 * r4) + -0.0007162560274223736_f64 * r6);
     let mut o88 = [0.0_f64; 2];
-    laws.fields[2].efforts(&[r86, r87], &[r54, r85], &mut o88);
+    bondsim_engine::RFieldFn::efforts(&*p.fields2, &[r86, r87], &[r54, r85], &mut o88);
     let r88 = o88[0];
     let r89 = o88[1];
     let r90 = 0.0_f64 + (((0.3139458030403172_f64 * r3 + -12.363352420614262_f64 * r17) + (0.5739415623136553_f64 * r4 - r44)) + ((0.32661280420421895_f64 * r5 + 475.0_f64 * r68) + (-14900.0_f64 * r16 + 475.0_f64 * r69)));
     let r91 = (-r90) * r25;
-    let r92 = laws.storage[3].output(r22);
+    let r92 = bondsim_engine::StorageFn::output(&*p.storage3, r22);
     let r93 = 0.0_f64 + ((0.0006609385327164573_f64 * r1 + -0.0002251090755793489_f64 * r5) + (0.0003282840125685879_f64 * r6 + -0.16410256410256413_f64 * r23));
     let mut o94 = [0.0_f64; 2];
-    laws.fields[3].efforts(&[r93, r87], &[r72, r92], &mut o94);
+    bondsim_engine::RFieldFn::efforts(&*p.fields3, &[r93, r87], &[r72, r92], &mut o94);
     let r94 = o94[0];
     let r95 = o94[1];
     let r96 = 0.0_f64 + (((0.3139458030403172_f64 * r3 + -12.363352420614262_f64 * r21) + (-0.5739415623136553_f64 * r4 - r45)) + ((0.32661280420421895_f64 * r5 + 475.0_f64 * r68) + (-14900.0_f64 * r20 + 475.0_f64 * r69)));
@@ -131,18 +170,18 @@ pub fn derivatives(laws: &bondsim_engine::Laws<'_>, t: f64, x: &[f64], u: &[f64]
     let r109 = -0.0015692182154850452_f64 * r2 * r4;
     let r110 = 0.0_f64 + 1898.7499999999998_f64 * r38;
     let r111 = 0.0_f64 + (r46 + 0.32_f64 * r64);
-    let r112 = laws.resistors[0].effort(0.5128205128205129_f64 * r11, &[r110, r111]);
+    let r112 = bondsim_engine::ResistorFn::effort(&*p.resistors0, 0.5128205128205129_f64 * r11, &[r110, r111]);
     let r113 = 0.0_f64 + 1898.7499999999998_f64 * r39;
     let r114 = 0.0_f64 + (r47 + 0.32_f64 * r79);
-    let r115 = laws.resistors[1].effort(0.5128205128205129_f64 * r15, &[r113, r114]);
+    let r115 = bondsim_engine::ResistorFn::effort(&*p.resistors1, 0.5128205128205129_f64 * r15, &[r113, r114]);
     let r116 = 0.0_f64 + 1898.7499999999998_f64 * r40;
     let r117 = 0.0_f64 + (r48 + 0.32_f64 * r88);
-    let r118 = laws.resistors[2].effort(0.5128205128205129_f64 * r19, &[r116, r117]);
+    let r118 = bondsim_engine::ResistorFn::effort(&*p.resistors2, 0.5128205128205129_f64 * r19, &[r116, r117]);
     let r119 = 0.0_f64 + 1898.7499999999998_f64 * r41;
     let r120 = 0.0_f64 + (r49 + 0.32_f64 * r94);
-    let r121 = laws.resistors[3].effort(0.5128205128205129_f64 * r23, &[r119, r120]);
+    let r121 = bondsim_engine::ResistorFn::effort(&*p.resistors3, 0.5128205128205129_f64 * r23, &[r119, r120]);
     let mut o122 = [0.0_f64; 2];
-    laws.vectors[1].eval(&[r28], &mut o122);
+    bondsim_engine::VectorFn::eval(&*p.vectors1, &[r28], &mut o122);
     let r122 = o122[0];
     let r123 = o122[1];
     let r124 = 0.0006609385327164573_f64 * r1 * r123;
@@ -211,11 +250,56 @@ pub fn derivatives(laws: &bondsim_engine::Laws<'_>, t: f64, x: &[f64], u: &[f64]
 /// Exact fingerprint of the tape `outputs` was generated from.
 pub const OUTPUTS_FINGERPRINT: u64 = 0x721a2c10b1eaf028;
 
+/// The laws `outputs` calls by their types (inlined).
+pub struct OutputsLaws {
+    storage0: std::sync::Arc<bondsim_vehicle::fragments::laws::TyreSpringLaw>,
+    storage1: std::sync::Arc<bondsim_vehicle::fragments::laws::TyreSpringLaw>,
+    storage2: std::sync::Arc<bondsim_vehicle::fragments::laws::TyreSpringLaw>,
+    storage3: std::sync::Arc<bondsim_vehicle::fragments::laws::TyreSpringLaw>,
+    fields0: std::sync::Arc<bondsim_vehicle::fragments::laws::TyreFieldLaw>,
+    fields1: std::sync::Arc<bondsim_vehicle::fragments::laws::TyreFieldLaw>,
+    fields2: std::sync::Arc<bondsim_vehicle::fragments::laws::TyreFieldLaw>,
+    fields3: std::sync::Arc<bondsim_vehicle::fragments::laws::TyreFieldLaw>,
+    functions1: std::sync::Arc<bondsim_vehicle::fragments::laws::SlipFn>,
+    functions2: std::sync::Arc<bondsim_vehicle::fragments::laws::SlipFn>,
+    functions3: std::sync::Arc<bondsim_vehicle::fragments::laws::SlipFn>,
+    functions4: std::sync::Arc<bondsim_vehicle::fragments::laws::SlipFn>,
+    functions5: std::sync::Arc<bondsim_vehicle::fragments::laws::SlipFn>,
+    functions6: std::sync::Arc<bondsim_vehicle::fragments::laws::SlipFn>,
+    functions7: std::sync::Arc<bondsim_vehicle::fragments::laws::SlipFn>,
+    functions8: std::sync::Arc<bondsim_vehicle::fragments::laws::SlipFn>,
+    vectors0: std::sync::Arc<bondsim_engine::SinCos>,
+}
+
+/// The laws `outputs` calls by type, taken from a model's laws; `None` if one has another type.
+pub fn outputs_laws(laws: &bondsim_engine::Laws<'_>) -> Option<std::sync::Arc<dyn std::any::Any + Send + Sync>> {
+    Some(std::sync::Arc::new(OutputsLaws {
+        storage0: bondsim_engine::typed_law(laws.storage.get(0)?.clone())?,
+        storage1: bondsim_engine::typed_law(laws.storage.get(1)?.clone())?,
+        storage2: bondsim_engine::typed_law(laws.storage.get(2)?.clone())?,
+        storage3: bondsim_engine::typed_law(laws.storage.get(3)?.clone())?,
+        fields0: bondsim_engine::typed_law(laws.fields.get(0)?.clone())?,
+        fields1: bondsim_engine::typed_law(laws.fields.get(1)?.clone())?,
+        fields2: bondsim_engine::typed_law(laws.fields.get(2)?.clone())?,
+        fields3: bondsim_engine::typed_law(laws.fields.get(3)?.clone())?,
+        functions1: bondsim_engine::typed_law(laws.functions.get(1)?.clone())?,
+        functions2: bondsim_engine::typed_law(laws.functions.get(2)?.clone())?,
+        functions3: bondsim_engine::typed_law(laws.functions.get(3)?.clone())?,
+        functions4: bondsim_engine::typed_law(laws.functions.get(4)?.clone())?,
+        functions5: bondsim_engine::typed_law(laws.functions.get(5)?.clone())?,
+        functions6: bondsim_engine::typed_law(laws.functions.get(6)?.clone())?,
+        functions7: bondsim_engine::typed_law(laws.functions.get(7)?.clone())?,
+        functions8: bondsim_engine::typed_law(laws.functions.get(8)?.clone())?,
+        vectors0: bondsim_engine::typed_law(laws.vectors.get(0)?.clone())?,
+    }))
+}
+
 /// y = g(t, x, u), generated from the compiled bond-graph tape.
 #[allow(unused_variables, unused_comparisons, clippy::all)]
 #[inline(never)]
 pub fn outputs(laws: &bondsim_engine::Laws<'_>, t: f64, x: &[f64], u: &[f64], out: &mut [f64]) {
     assert!(x.len() >= 31 && u.len() >= 18 && out.len() >= 64);
+    let p: &OutputsLaws = laws.prepared.and_then(|p| p.downcast_ref()).expect("`outputs` calls its laws by type: attach it with `Model::with_native_code`");
     let r0 = t;
     let r1 = x[0];
     let r2 = x[1];
@@ -267,7 +351,7 @@ pub fn outputs(laws: &bondsim_engine::Laws<'_>, t: f64, x: &[f64], u: &[f64], ou
     let r48 = u[16];
     let r49 = u[17];
     let mut o50 = [0.0_f64; 2];
-    laws.vectors[0].eval(&[r27], &mut o50);
+    bondsim_engine::VectorFn::eval(&*p.vectors0, &[r27], &mut o50);
     let r50 = o50[0];
     let r51 = o50[1];
     let r52 = 0.0_f64 + ((0.0006609385327164573_f64 * r1 + -0.0002251090755793489_f64 * r5) + -0.0003282840125685879_f64 * r6);
@@ -277,11 +361,11 @@ pub fn outputs(laws: &bondsim_engine::Laws<'_>, t: f64, x: &[f64], u: &[f64], ou
     let r56 = (-r52) * r50;
     let r57 = r54 * r51;
     let r58 = 0.0_f64 + ((-0.027102572395487957_f64 * r7 + -0.0009836065573770492_f64 * r36) + (r56 + r57));
-    let r59 = laws.storage[0].output(r10);
+    let r59 = bondsim_engine::StorageFn::output(&*p.storage0, r10);
     let r60 = 0.0_f64 + ((-0.16410256410256413_f64 * r11 + r53) + r55);
     let r61 = 0.0_f64 + (r53 + r55);
     let mut o62 = [0.0_f64; 2];
-    laws.fields[0].efforts(&[r60, r58], &[r61, r59], &mut o62);
+    bondsim_engine::RFieldFn::efforts(&*p.fields0, &[r60, r58], &[r61, r59], &mut o62);
     let r62 = o62[0];
     let r63 = o62[1];
     let r64 = r62 * r51;
@@ -290,26 +374,26 @@ pub fn outputs(laws: &bondsim_engine::Laws<'_>, t: f64, x: &[f64], u: &[f64], ou
     let r67 = r66 * r51;
     let r68 = (-r66) * r50;
     let r69 = 0.0_f64 + ((-0.027102572395487957_f64 * r7 + -0.0009836065573770492_f64 * r36) + (r57 + r68));
-    let r70 = laws.storage[1].output(r14);
+    let r70 = bondsim_engine::StorageFn::output(&*p.storage1, r14);
     let r71 = 0.0_f64 + ((-0.16410256410256413_f64 * r15 + r55) + r67);
     let r72 = 0.0_f64 + (r55 + r67);
     let mut o73 = [0.0_f64; 2];
-    laws.fields[1].efforts(&[r71, r69], &[r72, r70], &mut o73);
+    bondsim_engine::RFieldFn::efforts(&*p.fields1, &[r71, r69], &[r72, r70], &mut o73);
     let r73 = o73[0];
     let r74 = o73[1];
     let r75 = r73 * r51;
     let r76 = (-r74) * r50;
-    let r77 = laws.storage[2].output(r18);
+    let r77 = bondsim_engine::StorageFn::output(&*p.storage2, r18);
     let r78 = 0.0_f64 + (-0.16410256410256413_f64 * r19 + r52);
     let r79 = 0.0_f64 + ((0.0006609385327164573_f64 * r2 + 0.0008630700185167751_f64 * r4) + -0.0007162560274223736_f64 * r6);
     let mut o80 = [0.0_f64; 2];
-    laws.fields[2].efforts(&[r78, r79], &[r52, r77], &mut o80);
+    bondsim_engine::RFieldFn::efforts(&*p.fields2, &[r78, r79], &[r52, r77], &mut o80);
     let r80 = o80[0];
     let r81 = o80[1];
-    let r82 = laws.storage[3].output(r22);
+    let r82 = bondsim_engine::StorageFn::output(&*p.storage3, r22);
     let r83 = 0.0_f64 + (-0.16410256410256413_f64 * r23 + r66);
     let mut o84 = [0.0_f64; 2];
-    laws.fields[3].efforts(&[r83, r79], &[r66, r82], &mut o84);
+    bondsim_engine::RFieldFn::efforts(&*p.fields3, &[r83, r79], &[r66, r82], &mut o84);
     let r84 = o84[0];
     let r85 = o84[1];
     let r86 = r62 * r50;
@@ -321,14 +405,14 @@ pub fn outputs(laws: &bondsim_engine::Laws<'_>, t: f64, x: &[f64], u: &[f64], ou
     let r92 = 0.0_f64 + 0.0006609385327164573_f64 * r2;
     let r93 = 0.0_f64 + 0.0006609385327164573_f64 * r1;
     let r94 = laws.functions[0].eval(&[r92, r93]);
-    let r95 = laws.functions[1].eval(&[r60, r61]);
-    let r96 = laws.functions[2].eval(&[r58, r61]);
-    let r97 = laws.functions[3].eval(&[r71, r72]);
-    let r98 = laws.functions[4].eval(&[r69, r72]);
-    let r99 = laws.functions[5].eval(&[r78, r52]);
-    let r100 = laws.functions[6].eval(&[r79, r52]);
-    let r101 = laws.functions[7].eval(&[r83, r66]);
-    let r102 = laws.functions[8].eval(&[r79, r66]);
+    let r95 = bondsim_engine::SignalFn::eval(&*p.functions1, &[r60, r61]);
+    let r96 = bondsim_engine::SignalFn::eval(&*p.functions2, &[r58, r61]);
+    let r97 = bondsim_engine::SignalFn::eval(&*p.functions3, &[r71, r72]);
+    let r98 = bondsim_engine::SignalFn::eval(&*p.functions4, &[r69, r72]);
+    let r99 = bondsim_engine::SignalFn::eval(&*p.functions5, &[r78, r52]);
+    let r100 = bondsim_engine::SignalFn::eval(&*p.functions6, &[r79, r52]);
+    let r101 = bondsim_engine::SignalFn::eval(&*p.functions7, &[r83, r66]);
+    let r102 = bondsim_engine::SignalFn::eval(&*p.functions8, &[r79, r66]);
     let r103 = 0.0_f64 + (((-0.0006609385327164573_f64 * r64 + -0.0006609385327164573_f64 * r80) + (-0.0006609385327164573_f64 * r65 + -0.0006609385327164573_f64 * r84)) + (-0.0006609385327164573_f64 * r75 + -0.0006609385327164573_f64 * r76));
     let r104 = 0.0_f64 + (((-0.0006609385327164573_f64 * r81 + -0.0006609385327164573_f64 * r88) + (-0.0006609385327164573_f64 * r85 + -0.0006609385327164573_f64 * r89)) + (-0.0006609385327164573_f64 * r86 + -0.0006609385327164573_f64 * r87));
     let r105 = -9.81_f64 + (((((-0.0008299955136558287_f64 * r3 + 9.847984137475214_f64 * r12) + 9.847984137475214_f64 * r20) + 0.0006609385327164573_f64 * r44) + (((-0.00013106452817183745_f64 * r5 + 0.008171416008337252_f64 * r13) + 0.008171416008337252_f64 * r21) + 0.0006609385327164573_f64 * r45)) + ((((9.847984137475214_f64 * r8 + 9.847984137475214_f64 * r16) + 0.0006609385327164573_f64 * r42) + -1.2557832121612689_f64 * r90) + (((0.008171416008337252_f64 * r9 + 0.008171416008337252_f64 * r17) + 0.0006609385327164573_f64 * r43) + -1.2557832121612689_f64 * r91)));
@@ -407,3 +491,12 @@ pub fn outputs(laws: &bondsim_engine::Laws<'_>, t: f64, x: &[f64], u: &[f64], ou
     out[63] = 1898.7499999999998_f64 * r41;
 }
 
+/// This file's code, for `Model::with_native_code`.
+pub const CODE: bondsim_engine::NativeCode = bondsim_engine::NativeCode {
+    fingerprint: FINGERPRINT,
+    derivatives,
+    derivatives_laws: Some(derivatives_laws),
+    outputs_fingerprint: OUTPUTS_FINGERPRINT,
+    outputs,
+    outputs_laws: Some(outputs_laws),
+};

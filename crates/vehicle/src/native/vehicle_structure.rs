@@ -4,11 +4,50 @@
 /// Structural fingerprint of the tape `derivatives` was generated from.
 pub const FINGERPRINT: u64 = 0x846d6c45cde4b251;
 
+/// The laws `derivatives` calls by their types (inlined).
+pub struct DerivativesLaws {
+    storage0: std::sync::Arc<bondsim_vehicle::fragments::laws::TyreSpringLaw>,
+    storage1: std::sync::Arc<bondsim_vehicle::fragments::laws::TyreSpringLaw>,
+    storage2: std::sync::Arc<bondsim_vehicle::fragments::laws::TyreSpringLaw>,
+    storage3: std::sync::Arc<bondsim_vehicle::fragments::laws::TyreSpringLaw>,
+    resistors0: std::sync::Arc<bondsim_vehicle::fragments::laws::BrakeFrictionLaw>,
+    resistors1: std::sync::Arc<bondsim_vehicle::fragments::laws::BrakeFrictionLaw>,
+    resistors2: std::sync::Arc<bondsim_vehicle::fragments::laws::BrakeFrictionLaw>,
+    resistors3: std::sync::Arc<bondsim_vehicle::fragments::laws::BrakeFrictionLaw>,
+    fields0: std::sync::Arc<bondsim_vehicle::fragments::laws::TyreFieldLaw>,
+    fields1: std::sync::Arc<bondsim_vehicle::fragments::laws::TyreFieldLaw>,
+    fields2: std::sync::Arc<bondsim_vehicle::fragments::laws::TyreFieldLaw>,
+    fields3: std::sync::Arc<bondsim_vehicle::fragments::laws::TyreFieldLaw>,
+    vectors0: std::sync::Arc<bondsim_engine::SinCos>,
+    vectors1: std::sync::Arc<bondsim_engine::SinCos>,
+}
+
+/// The laws `derivatives` calls by type, taken from a model's laws; `None` if one has another type.
+pub fn derivatives_laws(laws: &bondsim_engine::Laws<'_>) -> Option<std::sync::Arc<dyn std::any::Any + Send + Sync>> {
+    Some(std::sync::Arc::new(DerivativesLaws {
+        storage0: bondsim_engine::typed_law(laws.storage.get(0)?.clone())?,
+        storage1: bondsim_engine::typed_law(laws.storage.get(1)?.clone())?,
+        storage2: bondsim_engine::typed_law(laws.storage.get(2)?.clone())?,
+        storage3: bondsim_engine::typed_law(laws.storage.get(3)?.clone())?,
+        resistors0: bondsim_engine::typed_law(laws.resistors.get(0)?.clone())?,
+        resistors1: bondsim_engine::typed_law(laws.resistors.get(1)?.clone())?,
+        resistors2: bondsim_engine::typed_law(laws.resistors.get(2)?.clone())?,
+        resistors3: bondsim_engine::typed_law(laws.resistors.get(3)?.clone())?,
+        fields0: bondsim_engine::typed_law(laws.fields.get(0)?.clone())?,
+        fields1: bondsim_engine::typed_law(laws.fields.get(1)?.clone())?,
+        fields2: bondsim_engine::typed_law(laws.fields.get(2)?.clone())?,
+        fields3: bondsim_engine::typed_law(laws.fields.get(3)?.clone())?,
+        vectors0: bondsim_engine::typed_law(laws.vectors.get(0)?.clone())?,
+        vectors1: bondsim_engine::typed_law(laws.vectors.get(1)?.clone())?,
+    }))
+}
+
 /// x' = f(t, x, u), generated from the compiled bond-graph tape.
 #[allow(unused_variables, unused_comparisons, clippy::all)]
 #[inline(never)]
 pub fn derivatives(laws: &bondsim_engine::Laws<'_>, t: f64, x: &[f64], u: &[f64], out: &mut [f64]) {
     assert!(x.len() >= 31 && u.len() >= 18 && out.len() >= 31);
+    let p: &DerivativesLaws = laws.prepared.and_then(|p| p.downcast_ref()).expect("`derivatives` calls its laws by type: attach it with `Model::with_native_code`");
     let k: &[f64; 336] = laws.constants.try_into().expect("the tape's 336 constants");
     let r0 = t;
     let r1 = x[0];
@@ -63,7 +102,7 @@ pub fn derivatives(laws: &bondsim_engine::Laws<'_>, t: f64, x: &[f64], u: &[f64]
     let r50 = k[0] * r2 * r6;
     let r51 = k[1] * r3 * r5;
     let mut o52 = [0.0_f64; 2];
-    laws.vectors[0].eval(&[r27], &mut o52);
+    bondsim_engine::VectorFn::eval(&*p.vectors0, &[r27], &mut o52);
     let r52 = o52[0];
     let r53 = o52[1];
     let r54 = k[5] + (((0.0_f64 + k[2] * r1) + (0.0_f64 + k[3] * r5)) + ((0.0_f64 + k[4] * r6) + 0.0_f64));
@@ -72,12 +111,12 @@ pub fn derivatives(laws: &bondsim_engine::Laws<'_>, t: f64, x: &[f64], u: &[f64]
     let r57 = k[11] * r56 * r52;
     let r58 = k[12] * r54 * r52;
     let r59 = k[13] * r56 * r53;
-    let r60 = k[14] * laws.storage[0].output(r10);
+    let r60 = k[14] * bondsim_engine::StorageFn::output(&*p.storage0, r10);
     let r61 = k[18] + (((0.0_f64 + k[15] * r11) + (0.0_f64 + k[16] * r55)) + ((0.0_f64 + k[17] * r57) + 0.0_f64));
     let r62 = k[23] + (((0.0_f64 + k[19] * r7) + (0.0_f64 + k[20] * r36)) + ((0.0_f64 + k[21] * r58) + (0.0_f64 + k[22] * r59)));
     let r63 = k[26] + (((0.0_f64 + k[24] * r55) + (0.0_f64 + k[25] * r57)) + (0.0_f64 + 0.0_f64));
     let mut o64 = [0.0_f64; 2];
-    laws.fields[0].efforts(&[r61, r62], &[r63, r60], &mut o64);
+    bondsim_engine::RFieldFn::efforts(&*p.fields0, &[r61, r62], &[r63, r60], &mut o64);
     let r64 = o64[0];
     let r65 = o64[1];
     let r66 = k[27] * r64 * r53;
@@ -89,31 +128,31 @@ pub fn derivatives(laws: &bondsim_engine::Laws<'_>, t: f64, x: &[f64], u: &[f64]
     let r72 = k[44] + (((0.0_f64 + k[41] * r1) + (0.0_f64 + k[42] * r5)) + ((0.0_f64 + k[43] * r6) + 0.0_f64));
     let r73 = k[45] * r72 * r53;
     let r74 = k[46] * r72 * r52;
-    let r75 = k[47] * laws.storage[1].output(r14);
+    let r75 = k[47] * bondsim_engine::StorageFn::output(&*p.storage1, r14);
     let r76 = k[51] + (((0.0_f64 + k[48] * r15) + (0.0_f64 + k[49] * r57)) + ((0.0_f64 + k[50] * r73) + 0.0_f64));
     let r77 = k[56] + (((0.0_f64 + k[52] * r7) + (0.0_f64 + k[53] * r36)) + ((0.0_f64 + k[54] * r59) + (0.0_f64 + k[55] * r74)));
     let r78 = k[59] + (((0.0_f64 + k[57] * r57) + (0.0_f64 + k[58] * r73)) + (0.0_f64 + 0.0_f64));
     let mut o79 = [0.0_f64; 2];
-    laws.fields[1].efforts(&[r76, r77], &[r78, r75], &mut o79);
+    bondsim_engine::RFieldFn::efforts(&*p.fields1, &[r76, r77], &[r78, r75], &mut o79);
     let r79 = o79[0];
     let r80 = o79[1];
     let r81 = k[60] * r79 * r53;
     let r82 = k[61] * r80 * r52;
     let r83 = k[70] + ((((0.0_f64 + k[62] * r3) + k[66] * r13) + ((0.0_f64 + k[63] * r4) + k[67] * r43)) + (((0.0_f64 + k[64] * r5) + k[68] * r68) + ((0.0_f64 + k[65] * r12) + k[69] * r69)));
     let r84 = k[71] * r83 * r25;
-    let r85 = k[72] * laws.storage[2].output(r18);
+    let r85 = k[72] * bondsim_engine::StorageFn::output(&*p.storage2, r18);
     let r86 = k[77] + (((0.0_f64 + k[73] * r1) + (0.0_f64 + k[74] * r5)) + ((0.0_f64 + k[75] * r6) + (0.0_f64 + k[76] * r19)));
     let r87 = k[81] + (((0.0_f64 + k[78] * r2) + (0.0_f64 + k[79] * r4)) + ((0.0_f64 + k[80] * r6) + 0.0_f64));
     let mut o88 = [0.0_f64; 2];
-    laws.fields[2].efforts(&[r86, r87], &[r54, r85], &mut o88);
+    bondsim_engine::RFieldFn::efforts(&*p.fields2, &[r86, r87], &[r54, r85], &mut o88);
     let r88 = o88[0];
     let r89 = o88[1];
     let r90 = k[90] + ((((0.0_f64 + k[82] * r3) + k[86] * r17) + ((0.0_f64 + k[83] * r4) + k[87] * r44)) + (((0.0_f64 + k[84] * r5) + k[88] * r68) + ((0.0_f64 + k[85] * r16) + k[89] * r69)));
     let r91 = k[91] * r90 * r25;
-    let r92 = k[92] * laws.storage[3].output(r22);
+    let r92 = k[92] * bondsim_engine::StorageFn::output(&*p.storage3, r22);
     let r93 = k[97] + (((0.0_f64 + k[93] * r1) + (0.0_f64 + k[94] * r5)) + ((0.0_f64 + k[95] * r6) + (0.0_f64 + k[96] * r23)));
     let mut o94 = [0.0_f64; 2];
-    laws.fields[3].efforts(&[r93, r87], &[r72, r92], &mut o94);
+    bondsim_engine::RFieldFn::efforts(&*p.fields3, &[r93, r87], &[r72, r92], &mut o94);
     let r94 = o94[0];
     let r95 = o94[1];
     let r96 = k[106] + ((((0.0_f64 + k[98] * r3) + k[102] * r21) + ((0.0_f64 + k[99] * r4) + k[103] * r45)) + (((0.0_f64 + k[100] * r5) + k[104] * r68) + ((0.0_f64 + k[101] * r20) + k[105] * r69)));
@@ -132,18 +171,18 @@ pub fn derivatives(laws: &bondsim_engine::Laws<'_>, t: f64, x: &[f64], u: &[f64]
     let r109 = k[119] * r2 * r4;
     let r110 = k[121] + (((0.0_f64 + k[120] * r38) + 0.0_f64) + (0.0_f64 + 0.0_f64));
     let r111 = k[124] + (((0.0_f64 + k[122] * r46) + (0.0_f64 + k[123] * r64)) + (0.0_f64 + 0.0_f64));
-    let r112 = k[125] * laws.resistors[0].effort(k[126] * r11, &[r110, r111]);
+    let r112 = k[125] * bondsim_engine::ResistorFn::effort(&*p.resistors0, k[126] * r11, &[r110, r111]);
     let r113 = k[128] + (((0.0_f64 + k[127] * r39) + 0.0_f64) + (0.0_f64 + 0.0_f64));
     let r114 = k[131] + (((0.0_f64 + k[129] * r47) + (0.0_f64 + k[130] * r79)) + (0.0_f64 + 0.0_f64));
-    let r115 = k[132] * laws.resistors[1].effort(k[133] * r15, &[r113, r114]);
+    let r115 = k[132] * bondsim_engine::ResistorFn::effort(&*p.resistors1, k[133] * r15, &[r113, r114]);
     let r116 = k[135] + (((0.0_f64 + k[134] * r40) + 0.0_f64) + (0.0_f64 + 0.0_f64));
     let r117 = k[138] + (((0.0_f64 + k[136] * r48) + (0.0_f64 + k[137] * r88)) + (0.0_f64 + 0.0_f64));
-    let r118 = k[139] * laws.resistors[2].effort(k[140] * r19, &[r116, r117]);
+    let r118 = k[139] * bondsim_engine::ResistorFn::effort(&*p.resistors2, k[140] * r19, &[r116, r117]);
     let r119 = k[142] + (((0.0_f64 + k[141] * r41) + 0.0_f64) + (0.0_f64 + 0.0_f64));
     let r120 = k[145] + (((0.0_f64 + k[143] * r49) + (0.0_f64 + k[144] * r94)) + (0.0_f64 + 0.0_f64));
-    let r121 = k[146] * laws.resistors[3].effort(k[147] * r23, &[r119, r120]);
+    let r121 = k[146] * bondsim_engine::ResistorFn::effort(&*p.resistors3, k[147] * r23, &[r119, r120]);
     let mut o122 = [0.0_f64; 2];
-    laws.vectors[1].eval(&[r28], &mut o122);
+    bondsim_engine::VectorFn::eval(&*p.vectors1, &[r28], &mut o122);
     let r122 = o122[0];
     let r123 = o122[1];
     let r124 = k[148] * r1 * r123;
@@ -212,11 +251,56 @@ pub fn derivatives(laws: &bondsim_engine::Laws<'_>, t: f64, x: &[f64], u: &[f64]
 /// Structural fingerprint of the tape `outputs` was generated from.
 pub const OUTPUTS_FINGERPRINT: u64 = 0xe5c157933c52703e;
 
+/// The laws `outputs` calls by their types (inlined).
+pub struct OutputsLaws {
+    storage0: std::sync::Arc<bondsim_vehicle::fragments::laws::TyreSpringLaw>,
+    storage1: std::sync::Arc<bondsim_vehicle::fragments::laws::TyreSpringLaw>,
+    storage2: std::sync::Arc<bondsim_vehicle::fragments::laws::TyreSpringLaw>,
+    storage3: std::sync::Arc<bondsim_vehicle::fragments::laws::TyreSpringLaw>,
+    fields0: std::sync::Arc<bondsim_vehicle::fragments::laws::TyreFieldLaw>,
+    fields1: std::sync::Arc<bondsim_vehicle::fragments::laws::TyreFieldLaw>,
+    fields2: std::sync::Arc<bondsim_vehicle::fragments::laws::TyreFieldLaw>,
+    fields3: std::sync::Arc<bondsim_vehicle::fragments::laws::TyreFieldLaw>,
+    functions1: std::sync::Arc<bondsim_vehicle::fragments::laws::SlipFn>,
+    functions2: std::sync::Arc<bondsim_vehicle::fragments::laws::SlipFn>,
+    functions3: std::sync::Arc<bondsim_vehicle::fragments::laws::SlipFn>,
+    functions4: std::sync::Arc<bondsim_vehicle::fragments::laws::SlipFn>,
+    functions5: std::sync::Arc<bondsim_vehicle::fragments::laws::SlipFn>,
+    functions6: std::sync::Arc<bondsim_vehicle::fragments::laws::SlipFn>,
+    functions7: std::sync::Arc<bondsim_vehicle::fragments::laws::SlipFn>,
+    functions8: std::sync::Arc<bondsim_vehicle::fragments::laws::SlipFn>,
+    vectors0: std::sync::Arc<bondsim_engine::SinCos>,
+}
+
+/// The laws `outputs` calls by type, taken from a model's laws; `None` if one has another type.
+pub fn outputs_laws(laws: &bondsim_engine::Laws<'_>) -> Option<std::sync::Arc<dyn std::any::Any + Send + Sync>> {
+    Some(std::sync::Arc::new(OutputsLaws {
+        storage0: bondsim_engine::typed_law(laws.storage.get(0)?.clone())?,
+        storage1: bondsim_engine::typed_law(laws.storage.get(1)?.clone())?,
+        storage2: bondsim_engine::typed_law(laws.storage.get(2)?.clone())?,
+        storage3: bondsim_engine::typed_law(laws.storage.get(3)?.clone())?,
+        fields0: bondsim_engine::typed_law(laws.fields.get(0)?.clone())?,
+        fields1: bondsim_engine::typed_law(laws.fields.get(1)?.clone())?,
+        fields2: bondsim_engine::typed_law(laws.fields.get(2)?.clone())?,
+        fields3: bondsim_engine::typed_law(laws.fields.get(3)?.clone())?,
+        functions1: bondsim_engine::typed_law(laws.functions.get(1)?.clone())?,
+        functions2: bondsim_engine::typed_law(laws.functions.get(2)?.clone())?,
+        functions3: bondsim_engine::typed_law(laws.functions.get(3)?.clone())?,
+        functions4: bondsim_engine::typed_law(laws.functions.get(4)?.clone())?,
+        functions5: bondsim_engine::typed_law(laws.functions.get(5)?.clone())?,
+        functions6: bondsim_engine::typed_law(laws.functions.get(6)?.clone())?,
+        functions7: bondsim_engine::typed_law(laws.functions.get(7)?.clone())?,
+        functions8: bondsim_engine::typed_law(laws.functions.get(8)?.clone())?,
+        vectors0: bondsim_engine::typed_law(laws.vectors.get(0)?.clone())?,
+    }))
+}
+
 /// y = g(t, x, u), generated from the compiled bond-graph tape.
 #[allow(unused_variables, unused_comparisons, clippy::all)]
 #[inline(never)]
 pub fn outputs(laws: &bondsim_engine::Laws<'_>, t: f64, x: &[f64], u: &[f64], out: &mut [f64]) {
     assert!(x.len() >= 31 && u.len() >= 18 && out.len() >= 64);
+    let p: &OutputsLaws = laws.prepared.and_then(|p| p.downcast_ref()).expect("`outputs` calls its laws by type: attach it with `Model::with_native_code`");
     let k: &[f64; 220] = laws.constants.try_into().expect("the tape's 220 constants");
     let r0 = t;
     let r1 = x[0];
@@ -269,7 +353,7 @@ pub fn outputs(laws: &bondsim_engine::Laws<'_>, t: f64, x: &[f64], u: &[f64], ou
     let r48 = u[16];
     let r49 = u[17];
     let mut o50 = [0.0_f64; 2];
-    laws.vectors[0].eval(&[r27], &mut o50);
+    bondsim_engine::VectorFn::eval(&*p.vectors0, &[r27], &mut o50);
     let r50 = o50[0];
     let r51 = o50[1];
     let r52 = k[3] + (((0.0_f64 + k[0] * r1) + (0.0_f64 + k[1] * r5)) + ((0.0_f64 + k[2] * r6) + 0.0_f64));
@@ -279,11 +363,11 @@ pub fn outputs(laws: &bondsim_engine::Laws<'_>, t: f64, x: &[f64], u: &[f64], ou
     let r56 = k[10] * r52 * r50;
     let r57 = k[11] * r54 * r51;
     let r58 = k[16] + (((0.0_f64 + k[12] * r7) + (0.0_f64 + k[13] * r36)) + ((0.0_f64 + k[14] * r56) + (0.0_f64 + k[15] * r57)));
-    let r59 = k[17] * laws.storage[0].output(r10);
+    let r59 = k[17] * bondsim_engine::StorageFn::output(&*p.storage0, r10);
     let r60 = k[21] + (((0.0_f64 + k[18] * r11) + (0.0_f64 + k[19] * r53)) + ((0.0_f64 + k[20] * r55) + 0.0_f64));
     let r61 = k[24] + (((0.0_f64 + k[22] * r53) + (0.0_f64 + k[23] * r55)) + (0.0_f64 + 0.0_f64));
     let mut o62 = [0.0_f64; 2];
-    laws.fields[0].efforts(&[r60, r58], &[r61, r59], &mut o62);
+    bondsim_engine::RFieldFn::efforts(&*p.fields0, &[r60, r58], &[r61, r59], &mut o62);
     let r62 = o62[0];
     let r63 = o62[1];
     let r64 = k[25] * r62 * r51;
@@ -292,26 +376,26 @@ pub fn outputs(laws: &bondsim_engine::Laws<'_>, t: f64, x: &[f64], u: &[f64], ou
     let r67 = k[31] * r66 * r51;
     let r68 = k[32] * r66 * r50;
     let r69 = k[37] + (((0.0_f64 + k[33] * r7) + (0.0_f64 + k[34] * r36)) + ((0.0_f64 + k[35] * r57) + (0.0_f64 + k[36] * r68)));
-    let r70 = k[38] * laws.storage[1].output(r14);
+    let r70 = k[38] * bondsim_engine::StorageFn::output(&*p.storage1, r14);
     let r71 = k[42] + (((0.0_f64 + k[39] * r15) + (0.0_f64 + k[40] * r55)) + ((0.0_f64 + k[41] * r67) + 0.0_f64));
     let r72 = k[45] + (((0.0_f64 + k[43] * r55) + (0.0_f64 + k[44] * r67)) + (0.0_f64 + 0.0_f64));
     let mut o73 = [0.0_f64; 2];
-    laws.fields[1].efforts(&[r71, r69], &[r72, r70], &mut o73);
+    bondsim_engine::RFieldFn::efforts(&*p.fields1, &[r71, r69], &[r72, r70], &mut o73);
     let r73 = o73[0];
     let r74 = o73[1];
     let r75 = k[46] * r73 * r51;
     let r76 = k[47] * r74 * r50;
-    let r77 = k[48] * laws.storage[2].output(r18);
+    let r77 = k[48] * bondsim_engine::StorageFn::output(&*p.storage2, r18);
     let r78 = k[51] + (((0.0_f64 + k[49] * r19) + (0.0_f64 + k[50] * r52)) + (0.0_f64 + 0.0_f64));
     let r79 = k[55] + (((0.0_f64 + k[52] * r2) + (0.0_f64 + k[53] * r4)) + ((0.0_f64 + k[54] * r6) + 0.0_f64));
     let mut o80 = [0.0_f64; 2];
-    laws.fields[2].efforts(&[r78, r79], &[r52, r77], &mut o80);
+    bondsim_engine::RFieldFn::efforts(&*p.fields2, &[r78, r79], &[r52, r77], &mut o80);
     let r80 = o80[0];
     let r81 = o80[1];
-    let r82 = k[56] * laws.storage[3].output(r22);
+    let r82 = k[56] * bondsim_engine::StorageFn::output(&*p.storage3, r22);
     let r83 = k[59] + (((0.0_f64 + k[57] * r23) + (0.0_f64 + k[58] * r66)) + (0.0_f64 + 0.0_f64));
     let mut o84 = [0.0_f64; 2];
-    laws.fields[3].efforts(&[r83, r79], &[r66, r82], &mut o84);
+    bondsim_engine::RFieldFn::efforts(&*p.fields3, &[r83, r79], &[r66, r82], &mut o84);
     let r84 = o84[0];
     let r85 = o84[1];
     let r86 = k[60] * r62 * r50;
@@ -323,14 +407,14 @@ pub fn outputs(laws: &bondsim_engine::Laws<'_>, t: f64, x: &[f64], u: &[f64], ou
     let r92 = k[67] + (((0.0_f64 + k[66] * r2) + 0.0_f64) + (0.0_f64 + 0.0_f64));
     let r93 = k[69] + (((0.0_f64 + k[68] * r1) + 0.0_f64) + (0.0_f64 + 0.0_f64));
     let r94 = laws.functions[0].eval(&[r92, r93]);
-    let r95 = laws.functions[1].eval(&[r60, r61]);
-    let r96 = laws.functions[2].eval(&[r58, r61]);
-    let r97 = laws.functions[3].eval(&[r71, r72]);
-    let r98 = laws.functions[4].eval(&[r69, r72]);
-    let r99 = laws.functions[5].eval(&[r78, r52]);
-    let r100 = laws.functions[6].eval(&[r79, r52]);
-    let r101 = laws.functions[7].eval(&[r83, r66]);
-    let r102 = laws.functions[8].eval(&[r79, r66]);
+    let r95 = bondsim_engine::SignalFn::eval(&*p.functions1, &[r60, r61]);
+    let r96 = bondsim_engine::SignalFn::eval(&*p.functions2, &[r58, r61]);
+    let r97 = bondsim_engine::SignalFn::eval(&*p.functions3, &[r71, r72]);
+    let r98 = bondsim_engine::SignalFn::eval(&*p.functions4, &[r69, r72]);
+    let r99 = bondsim_engine::SignalFn::eval(&*p.functions5, &[r78, r52]);
+    let r100 = bondsim_engine::SignalFn::eval(&*p.functions6, &[r79, r52]);
+    let r101 = bondsim_engine::SignalFn::eval(&*p.functions7, &[r83, r66]);
+    let r102 = bondsim_engine::SignalFn::eval(&*p.functions8, &[r79, r66]);
     let r103 = k[76] + ((((0.0_f64 + k[70] * r64) + k[74] * r80) + ((0.0_f64 + k[71] * r65) + k[75] * r84)) + ((0.0_f64 + k[72] * r75) + (0.0_f64 + k[73] * r76)));
     let r104 = k[83] + ((((0.0_f64 + k[77] * r81) + k[81] * r88) + ((0.0_f64 + k[78] * r85) + k[82] * r89)) + ((0.0_f64 + k[79] * r86) + (0.0_f64 + k[80] * r87)));
     let r105 = k[100] + ((((((0.0_f64 + k[84] * r3) + k[88] * r12) + k[92] * r20) + k[96] * r44) + ((((0.0_f64 + k[85] * r5) + k[89] * r13) + k[93] * r21) + k[97] * r45)) + (((((0.0_f64 + k[86] * r8) + k[90] * r16) + k[94] * r42) + k[98] * r90) + ((((0.0_f64 + k[87] * r9) + k[91] * r17) + k[95] * r43) + k[99] * r91)));
@@ -409,3 +493,12 @@ pub fn outputs(laws: &bondsim_engine::Laws<'_>, t: f64, x: &[f64], u: &[f64], ou
     out[63] = k[219] * r41;
 }
 
+/// This file's code, for `Model::with_native_code`.
+pub const CODE: bondsim_engine::NativeCode = bondsim_engine::NativeCode {
+    fingerprint: FINGERPRINT,
+    derivatives,
+    derivatives_laws: Some(derivatives_laws),
+    outputs_fingerprint: OUTPUTS_FINGERPRINT,
+    outputs,
+    outputs_laws: Some(outputs_laws),
+};
