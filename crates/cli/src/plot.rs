@@ -416,15 +416,19 @@ fn draw_panel<DB: DrawingBackend>(
         let style = color.stroke_width(2);
         // Successive points on the same pixel are dropped (nothing to draw).
         let mut points: Vec<(f64, f64)> = Vec::with_capacity(s.x.len());
-        let mut last = None;
+        let mut pixels: Vec<BackendCoord> = Vec::with_capacity(s.x.len());
         for (&x, &y) in s.x.iter().zip(&s.y) {
             if x.is_finite() && y.is_finite() {
                 let px = ctx.backend_coord(&(x, y));
-                if last != Some(px) {
+                if pixels.last() != Some(&px) {
                     points.push((x, y));
-                    last = Some(px);
+                    pixels.push(px);
                 }
             }
+        }
+        if s.style == LineStyle::Solid {
+            let keep = column_extremes(&pixels);
+            points = keep.into_iter().map(|i| points[i]).collect();
         }
         match s.style {
             // One path per segment: plotters joins the segments of a wide
@@ -637,6 +641,41 @@ impl<B: DrawingBackend> DrawingBackend for GlyphBackend<'_, B> {
 }
 
 /// Decimals that tell the ticks of `range` apart (about ten ticks).
+/// The points a solid line needs, as indices into `pixels` (the points'
+/// image coordinates, in drawing order): of every run of successive points
+/// in one pixel column, the first, the lowest, the highest and the last,
+/// in their order. The line through them covers the same pixels of that
+/// column (every point dropped lies between the lowest and the highest)
+/// and joins the neighbouring columns at the same points, so the figure
+/// keeps every peak and every crossing while drawing at most four points a
+/// column: a 10 s trace at 1 ms has 10 001 points for about 800 columns.
+fn column_extremes(pixels: &[BackendCoord]) -> Vec<usize> {
+    let mut keep = Vec::with_capacity(pixels.len().min(4 * 2048));
+    let mut i = 0;
+    while i < pixels.len() {
+        let column = pixels[i].0;
+        let (mut lo, mut hi, mut j) = (i, i, i);
+        while j + 1 < pixels.len() && pixels[j + 1].0 == column {
+            j += 1;
+            if pixels[j].1 < pixels[lo].1 {
+                lo = j;
+            }
+            if pixels[j].1 > pixels[hi].1 {
+                hi = j;
+            }
+        }
+        let mut run = [i, lo, hi, j];
+        run.sort_unstable();
+        for k in run {
+            if keep.last() != Some(&k) {
+                keep.push(k);
+            }
+        }
+        i = j + 1;
+    }
+    keep
+}
+
 fn decimals((lo, hi): (f64, f64)) -> usize {
     let step = (hi - lo) / 10.0;
     if step.is_finite() && step > 0.0 {
@@ -790,6 +829,45 @@ mod tests {
         let e = draw(&dir, &chart).unwrap_err().to_string();
         assert!(e.contains("cannot write") && !e.contains("Os {"), "{e}");
         std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn column_extremes_keep_peaks_ends_and_order() {
+        // A noisy column (x = 3) between two single points, then a column
+        // visited twice (the path comes back to x = 5).
+        let px = [
+            (1, 10),
+            (3, 7),
+            (3, 2),
+            (3, 9),
+            (3, 15),
+            (3, 4),
+            (3, 8),
+            (4, 6),
+            (5, 1),
+            (5, 3),
+            (6, 3),
+            (5, 0),
+        ];
+        let keep = column_extremes(&px);
+        assert_eq!(keep, [0, 1, 2, 4, 6, 7, 8, 9, 10, 11]);
+        // Every dropped point lies within its column's kept extent.
+        for (i, p) in px.iter().enumerate() {
+            let col: Vec<i32> = keep
+                .iter()
+                .filter(|&&k| px[k].0 == p.0)
+                .map(|&k| px[k].1)
+                .collect();
+            let (lo, hi) = (*col.iter().min().unwrap(), *col.iter().max().unwrap());
+            assert!((lo..=hi).contains(&p.1), "point {i}");
+        }
+        assert!(column_extremes(&[]).is_empty());
+        assert_eq!(column_extremes(&[(2, 2)]), [0]);
+        // 10 001 points over 800 columns: at most 4 a column.
+        let many: Vec<BackendCoord> = (0..10_001)
+            .map(|i: i32| (i * 800 / 10_001, (i * 7919) % 300))
+            .collect();
+        assert!(column_extremes(&many).len() <= 4 * 800);
     }
 
     #[test]
