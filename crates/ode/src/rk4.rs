@@ -58,22 +58,28 @@ impl Rk4 {
     }
 
     fn one_step<S: OdeSystem + ?Sized>(&mut self, sys: &mut S, t: f64, h: f64, x: &mut [f64]) {
-        let n = x.len();
+        // The stage combinations element by element, as zipped slices: no
+        // bounds check per element, so the compiler can use both lanes of
+        // an SSE register; each element's arithmetic is the same as
+        // `x[i] + (0.5 h) k[i]` written out, so the results are the same
+        // to the bit.
+        fn stage(tmp: &mut [f64], x: &[f64], a: f64, k: &[f64]) {
+            for ((o, &xi), &ki) in tmp.iter_mut().zip(x).zip(k) {
+                *o = xi + a * ki;
+            }
+        }
+        let half = 0.5 * h;
         sys.rhs(t, x, &mut self.k1);
-        for i in 0..n {
-            self.tmp[i] = x[i] + 0.5 * h * self.k1[i];
-        }
+        stage(&mut self.tmp, x, half, &self.k1);
         sys.rhs(t + 0.5 * h, &self.tmp, &mut self.k2);
-        for i in 0..n {
-            self.tmp[i] = x[i] + 0.5 * h * self.k2[i];
-        }
+        stage(&mut self.tmp, x, half, &self.k2);
         sys.rhs(t + 0.5 * h, &self.tmp, &mut self.k3);
-        for i in 0..n {
-            self.tmp[i] = x[i] + h * self.k3[i];
-        }
+        stage(&mut self.tmp, x, h, &self.k3);
         sys.rhs(t + h, &self.tmp, &mut self.k4);
-        for i in 0..n {
-            x[i] += h / 6.0 * (self.k1[i] + 2.0 * (self.k2[i] + self.k3[i]) + self.k4[i]);
+        let sixth = h / 6.0;
+        let ks = self.k1.iter().zip(&self.k2).zip(&self.k3).zip(&self.k4);
+        for (xi, (((&k1, &k2), &k3), &k4)) in x.iter_mut().zip(ks) {
+            *xi += sixth * (k1 + 2.0 * (k2 + k3) + k4);
         }
         self.stats.accepted += 1;
         self.stats.rhs_evals += 4;
