@@ -83,6 +83,41 @@ pub enum TableError {
     },
 }
 
+/// The rows of a two-column CSV text (a steering table `time_s,angle_deg`,
+/// a path `x_m,y_m`): a header line first, then `a,b` rows of numbers;
+/// blank lines and `#` comments are skipped. The numbers are as written
+/// (not checked for finiteness: the table's own constructor does that).
+/// A malformed row is `Err((its 1-based line, the line cut to a readable
+/// length))`.
+///
+/// ```
+/// use bondsim_drive::driver::csv_pairs;
+/// assert_eq!(csv_pairs("t,a\n0,0\n# c\n1, 30\n").unwrap(), [(0.0, 0.0), (1.0, 30.0)]);
+/// assert_eq!(csv_pairs("t,a\n0,0\n1;30\n").unwrap_err(), (3, "1;30".to_string()));
+/// ```
+pub fn csv_pairs(text: &str) -> Result<Vec<(f64, f64)>, (usize, String)> {
+    let mut rows = Vec::new();
+    for (k, line) in text.lines().enumerate().skip(1) {
+        let line = line.trim();
+        if line.is_empty() || line.starts_with('#') {
+            continue;
+        }
+        let f: Vec<&str> = line.split(',').map(str::trim).collect();
+        let num = |s: &str| s.parse::<f64>().ok();
+        match (
+            f.len(),
+            f.first().and_then(|s| num(s)),
+            f.get(1).and_then(|s| num(s)),
+        ) {
+            (2, Some(a), Some(b)) => rows.push((a, b)),
+            _ => {
+                return Err((k + 1, bondsim_engine::source::short(line).into_owned()));
+            }
+        }
+    }
+    Ok(rows)
+}
+
 /// Default transition time of [`SteerProfile::step`] \[s\].
 pub const DEFAULT_STEP_TRANSITION: f64 = 0.05;
 
@@ -286,31 +321,11 @@ impl SteerProfile {
     /// rows (angles in degrees, as a steering robot's file usually has
     /// them). `origin` names the file in errors.
     pub fn table_from_csv(text: &str, origin: &str) -> Result<Self, TableError> {
-        let mut rows = Vec::new();
-        for (k, line) in text.lines().enumerate().skip(1) {
-            let line = line.trim();
-            if line.is_empty() || line.starts_with('#') {
-                continue;
-            }
-            let f: Vec<&str> = line.split(',').map(str::trim).collect();
-            let num = |s: &str| s.parse::<f64>().ok();
-            match (
-                f.len(),
-                f.first().and_then(|s| num(s)),
-                f.get(1).and_then(|s| num(s)),
-            ) {
-                (2, Some(t), Some(a)) => rows.push((t, a.to_radians())),
-                _ => {
-                    return Err(TableError::Row {
-                        row: k + 1,
-                        message: format!(
-                            "{origin}: line {}: expected `time_s,angle_deg`, found `{line}`",
-                            k + 1
-                        ),
-                    });
-                }
-            }
-        }
+        let rows = csv_pairs(text).map_err(|(line, found)| TableError::Row {
+            row: line,
+            message: format!("{origin}: line {line}: expected `time_s,angle_deg`, found `{found}`"),
+        })?;
+        let rows: Vec<(f64, f64)> = rows.iter().map(|&(t, a)| (t, a.to_radians())).collect();
         Self::table(&rows).map_err(|e| match e {
             TableError::Row { row, message } => TableError::Row {
                 row,

@@ -753,16 +753,92 @@ impl Scenario {
             ("duration", st.duration),
             ("transition", st.transition),
             ("frequency", st.frequency),
+            ("dwell", st.dwell),
+            ("rate_deg_s", st.rate_deg_s),
+            ("max_deg", st.max_deg),
+            ("f0", st.f0),
+            ("f1", st.f1),
         ] {
             if let Some(x) = x {
                 push(&format!("driver.steer.{k}"), x);
             }
         }
+        // Tables: the extremes of each column (of the rows written inline,
+        // or of the file's rows, when it reads; its own checks report a
+        // file that does not).
+        let file_rows = |f: &Option<String>| {
+            f.as_ref()
+                .and_then(|f| read_table(&self.resolve(f)).ok())
+                .and_then(|text| crate::driver::csv_pairs(&text).ok())
+        };
+        if let Some(rows) = &st.rows {
+            for (k, x) in column_extremes("driver.steer.rows", rows, ["time", "angle_deg"]) {
+                push(&k, x);
+            }
+        }
+        if let Some(rows) = file_rows(&st.file) {
+            for (k, x) in column_extremes("driver.steer.file", &rows, ["time", "angle_deg"]) {
+                push(&k, x);
+            }
+        }
+        if let Some(sp) = &self.driver.speed {
+            for (k, x) in column_extremes("driver.speed.schedule", &sp.schedule, ["time", "speed"])
+            {
+                push(&k, x);
+            }
+            for (k, x) in [
+                ("kp", Some(sp.kp)),
+                ("ki", Some(sp.ki)),
+                ("max_torque", Some(sp.max_torque)),
+                ("front_share", Some(sp.front_share)),
+                ("release_time", sp.release_time),
+                ("release_x", sp.release_x),
+                ("brake_torque", Some(sp.brake_torque)),
+                ("brake_from", Some(sp.brake_from)),
+                ("brake_front_share", Some(sp.brake_front_share)),
+                ("stick_speed", Some(sp.stick_speed)),
+            ] {
+                if let Some(x) = x {
+                    push(&format!("driver.speed.{k}"), x);
+                }
+            }
+            for &t in &sp.wheel_torque {
+                push("driver.speed.wheel_torque", t);
+            }
+        }
         if let Some(ps) = &self.driver.path {
+            if let Some(points) = &ps.points {
+                for (k, x) in column_extremes("driver.path.points", points, ["x", "y"]) {
+                    push(&k, x);
+                }
+            }
+            if let Some(points) = file_rows(&ps.file) {
+                for (k, x) in column_extremes("driver.path.file", &points, ["x", "y"]) {
+                    push(&k, x);
+                }
+            }
             for (k, x) in [("vehicle_width", ps.vehicle_width), ("entry", ps.entry)] {
                 if let Some(x) = x {
                     push(&format!("driver.path.{k}"), x);
                 }
+            }
+            let f = &ps.follower;
+            for (k, x) in [
+                ("preview_time", f.preview_time),
+                ("preview_distance", f.preview_distance),
+                ("lateral_gain", f.lateral_gain),
+                ("soft_speed", f.soft_speed),
+                ("integral_gain", f.integral_gain),
+                ("integral_limit", f.integral_limit),
+                ("understeer_gradient", f.understeer_gradient),
+                ("feedforward_time", f.feedforward_time),
+                ("servo_time_constant", f.servo_time_constant),
+                ("max_rate", f.max_rate),
+                ("max_angle", f.max_angle),
+                ("sideslip_weight", f.sideslip_weight),
+                ("curvature_compensation", f.curvature_compensation),
+            ] {
+                push(&format!("driver.path.follower.{k}"), x);
             }
         }
         let r = &self.road;
@@ -1064,8 +1140,8 @@ impl Scenario {
                     }
                     (Some(f), None) => {
                         let path = self.resolve(f);
-                        let text = std::fs::read_to_string(&path).map_err(|e| {
-                            cx.invalid("driver.steer.file", "a readable CSV file of time_s,angle_deg rows", format!("{}: {e}", path.display()))
+                        let text = read_table(&path).map_err(|e| {
+                            cx.invalid("driver.steer.file", "a readable CSV file of time_s,angle_deg rows", e)
                         })?;
                         SteerProfile::table_from_csv(&text, &path.display().to_string()).map_err(|e| {
                             cx.invalid("driver.steer.file", "a CSV of time_s,angle_deg rows (a header line, times rising from >= 0, first angle 0, at least 2 rows)", e)
@@ -1222,39 +1298,16 @@ impl Scenario {
             (None, Some(f)) => {
                 let file = self.resolve(f);
                 let name = file.display().to_string();
-                let text = std::fs::read_to_string(&file).map_err(|e| {
+                let text = read_table(&file).map_err(|e| {
+                    cx.invalid("driver.path.file", "a readable CSV file of x_m,y_m rows", e)
+                })?;
+                let pts = crate::driver::csv_pairs(&text).map_err(|(line, found)| {
                     cx.invalid(
                         "driver.path.file",
-                        "a readable CSV file of x_m,y_m rows",
-                        format!("{name}: {e}"),
+                        "rows `x_m,y_m` after a header line",
+                        format!("{name}: line {line}: `{found}`"),
                     )
                 })?;
-                let mut pts = Vec::new();
-                for (k, line) in text.lines().enumerate().skip(1) {
-                    let line = line.trim();
-                    if line.is_empty() || line.starts_with('#') {
-                        continue;
-                    }
-                    let f: Vec<&str> = line.split(',').map(str::trim).collect();
-                    match (
-                        f.len(),
-                        f.first().and_then(|v| v.parse::<f64>().ok()),
-                        f.get(1).and_then(|v| v.parse::<f64>().ok()),
-                    ) {
-                        (2, Some(x), Some(y)) => pts.push((x, y)),
-                        _ => {
-                            return Err(cx.invalid(
-                                "driver.path.file",
-                                "rows `x_m,y_m` after a header line",
-                                format!(
-                                    "{name}: line {}: `{}`",
-                                    k + 1,
-                                    crate::scenario::short(line)
-                                ),
-                            ));
-                        }
-                    }
-                }
                 Course::from_points(&pts).map_err(|e| {
                     cx.invalid(
                         "driver.path.file",
@@ -1492,9 +1545,34 @@ impl Scenario {
     }
 }
 
-/// A line cut to a readable length for a message.
-fn short(line: &str) -> String {
-    bondsim_engine::source::short(line).into_owned()
+/// The smallest and the largest value of each column of `rows`, keyed
+/// `prefix.name` (one entry when they are equal, none for no rows): what a
+/// table's ranges are checked on.
+fn column_extremes(prefix: &str, rows: &[(f64, f64)], names: [&str; 2]) -> Vec<(String, f64)> {
+    let mut out = Vec::new();
+    for (c, name) in names.iter().enumerate() {
+        let col = rows.iter().map(|r| if c == 0 { r.0 } else { r.1 });
+        let lo = col.clone().fold(f64::INFINITY, f64::min);
+        let hi = col.fold(f64::NEG_INFINITY, f64::max);
+        if lo <= hi {
+            out.push((format!("{prefix}.{name}"), lo));
+            if hi != lo {
+                out.push((format!("{prefix}.{name}"), hi));
+            }
+        }
+    }
+    out
+}
+
+/// Largest table file a scenario names (`driver.steer.file`,
+/// `driver.path.file`) \[bytes\]: 64 MiB, millions of rows.
+pub const TABLE_MAX_BYTES: u64 = bondsim_engine::source::DEFAULT_MAX_BYTES;
+
+/// Reads a table file the scenario names through the project's guarded
+/// reader: a regular UTF-8 file of at most [`TABLE_MAX_BYTES`] (not
+/// `/dev/zero`, a FIFO or a folder); the error names the file.
+fn read_table(path: &Path) -> Result<String, String> {
+    bondsim_engine::source::read_text(path, TABLE_MAX_BYTES).map_err(|e| e.to_string())
 }
 
 /// `e` with its key `from` renamed `to` (a constructor's argument name

@@ -185,3 +185,101 @@ fn the_shipped_scenarios_and_every_default_are_plausible() {
         }
     }
 }
+
+/// The driver modes of issue 8 (`[driver.speed]`, `[driver.path]`, the
+/// newer steer kinds, tables) have ranges too. Before, `max_torque = 1e9`,
+/// a path point 1e12 m away or a schedule speed of 1e6 m/s passed.
+#[test]
+fn the_driver_modes_keys_are_ranged() {
+    let dir = std::env::temp_dir().join(format!("bondsim-ranges-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let far = dir.join("far.csv");
+    std::fs::write(&far, "x_m,y_m\n0,0\n1e12,0\n").unwrap();
+    let wide = dir.join("wide.csv");
+    std::fs::write(&wide, "x_m,y_m\n0,0\n100,5e5\n").unwrap();
+    let steer = dir.join("steer.csv");
+    std::fs::write(&steer, "time_s,angle_deg\n0,0\n1,-1e7\n").unwrap();
+    let path_file = |p: &Path| format!("[driver.path]\nfile = \"{}\"\n", p.display());
+    let errors = [
+        (
+            "[driver.speed]\nmax_torque = 1e9\n",
+            "driver.speed.max_torque",
+        ),
+        (
+            "[driver.speed]\nschedule = [[0, 10], [1, 1e6]]\n",
+            "driver.speed.schedule.speed",
+        ),
+        (
+            "[driver.speed]\nstick_speed = 1e-9\n",
+            "driver.speed.stick_speed",
+        ),
+        (
+            "[driver.path]\npoints = [[0, 0], [100, 0]]\n[driver.path.follower]\npreview_distance = 1e6\n",
+            "driver.path.follower.preview_distance",
+        ),
+        (
+            "[driver.path]\npoints = [[0, 0], [-1e12, 0]]\n",
+            "driver.path.points.x",
+        ),
+        (
+            "[driver.steer]\nkind = \"table\"\nrows = [[0, 0], [1, 1e7]]\n",
+            "driver.steer.rows.angle_deg",
+        ),
+        (
+            "[driver.steer]\nkind = \"constant_rate\"\nrate_deg_s = -1e8\nmax_deg = 90\n",
+            "driver.steer.rate_deg_s",
+        ),
+        (
+            "[driver.steer]\nkind = \"chirp\"\namplitude_deg = 10\nf0 = 0.1\nf1 = 1e6\nduration = 5\n",
+            "driver.steer.f1",
+        ),
+    ];
+    for (extra, key) in errors {
+        let e = Scenario::parse_str(&text("", "", extra), "e.toml").unwrap_err();
+        assert_eq!(e.key(), Some(key), "{extra}: {e}");
+        assert!(e.to_string().contains("possible range"), "{e}");
+    }
+    for (extra, key) in [
+        (path_file(&far), "driver.path.file.x"),
+        (
+            format!(
+                "[driver.steer]\nkind = \"table\"\nfile = \"{}\"\n",
+                steer.display()
+            ),
+            "driver.steer.file.angle_deg",
+        ),
+    ] {
+        let e = Scenario::parse_str(&text("", "", &extra), "e.toml").unwrap_err();
+        assert_eq!(e.key(), Some(key), "{extra}: {e}");
+    }
+    // Outside the plausible range, inside the possible one: warnings.
+    let sc = Scenario::parse_str(
+        &text(
+            "",
+            "",
+            &format!(
+                "[driver.speed]\nschedule = [[0, 10], [1, 100]]\nwheel_torque = [0, 0, 6000, 0]\nmax_torque = 8000\n{}",
+                path_file(&wide)
+            ),
+        ),
+        "w.toml",
+    )
+    .unwrap();
+    let keys: Vec<String> = sc.warnings().iter().map(|w| w.key.clone()).collect();
+    assert_eq!(
+        keys,
+        [
+            "driver.speed.schedule.speed",
+            "driver.speed.wheel_torque",
+            "driver.path.file.y",
+        ],
+        "{:?}",
+        sc.warnings()
+    );
+    let w = sc.warnings()[2].to_string();
+    assert!(
+        w.starts_with("w.toml:") && w.contains("`driver.path.file.y` = 500000 m"),
+        "{w}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}

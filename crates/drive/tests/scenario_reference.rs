@@ -114,3 +114,104 @@ fn the_plausible_ranges_are_the_ones_checked() {
     }
     assert!(checked >= 40, "{checked}");
 }
+
+/// Every key the parser accepts has a plausible range
+/// (`crates/drive/src/scenario/ranges.rs`), or is named below with why it
+/// has none. A key added to the parser without either fails here.
+#[test]
+fn every_numeric_key_the_parser_accepts_has_a_range() {
+    use bondsim_drive::scenario::ranges::{RANGES, range};
+    // Tables of rows: a range per column.
+    const COLUMNS: &[&str] = &[
+        "driver.steer.rows",
+        "driver.speed.schedule",
+        "driver.path.points",
+    ];
+    // (key, why it has no range)
+    const NONE: &[(&str, &str)] = &[
+        ("sim", "a table"),
+        ("sim.integrator", "a choice"),
+        ("sim.seed", "a seed: any u64"),
+        ("initial", "a table"),
+        ("driver", "a table"),
+        ("driver.steer", "a table"),
+        ("driver.steer.kind", "a choice"),
+        (
+            "driver.steer.file",
+            "a file (its rows: driver.steer.rows.*)",
+        ),
+        ("driver.speed", "a table"),
+        ("driver.path", "a table"),
+        (
+            "driver.path.file",
+            "a file (its rows: driver.path.points.*)",
+        ),
+        ("driver.path.course", "a name"),
+        ("driver.path.follower", "a table"),
+        ("road", "a table"),
+        ("road.kind", "a choice"),
+        ("road.seed", "a seed"),
+        ("road.iso_class", "a choice"),
+        ("control", "a table"),
+        ("control.suspension", "a choice"),
+        ("control.yaw", "a choice"),
+        ("control.skyhook", "a table"),
+        ("control.steer", "a table"),
+        ("control.brake", "a table"),
+        ("control.brake.slip_action", "a choice"),
+        ("sensors", "a table of sensors"),
+        ("sensors.yaw_rate", "a table"),
+        ("sensors.yaw_rate.noise_std", "in the signal's unit"),
+        ("sensors.yaw_rate.bias", "in the signal's unit"),
+        ("sensors.yaw_rate.quantum", "in the signal's unit"),
+        ("vehicle", "the vehicle's keys have their own ranges"),
+        ("output", "a table"),
+        ("output.columns", "names"),
+    ];
+    let mut queue = vec![String::new(), "sensors.yaw_rate".to_string()];
+    let mut seen = BTreeSet::new();
+    let mut keys = BTreeSet::new();
+    while let Some(table) = queue.pop() {
+        if !seen.insert(table.clone()) {
+            continue;
+        }
+        let Some(found) = accepted(&table) else {
+            continue;
+        };
+        for k in found {
+            let path = if table.is_empty() {
+                k
+            } else {
+                format!("{table}.{k}")
+            };
+            keys.insert(path.clone());
+            queue.push(path);
+        }
+    }
+    keys.insert("sensors".into());
+    keys.insert("sensors.yaw_rate".into());
+    let mut unranged = Vec::new();
+    let mut ranged = 0;
+    for k in &keys {
+        let columns = COLUMNS.contains(&k.as_str())
+            && RANGES.iter().any(|r| r.key.starts_with(&format!("{k}.")));
+        if range(k).is_some() || columns {
+            ranged += 1;
+        } else if !NONE.iter().any(|(n, _)| n == k) {
+            unranged.push(k.clone());
+        }
+    }
+    assert!(
+        unranged.is_empty(),
+        "keys with neither a range nor a reason for none: {unranged:?}"
+    );
+    // No stale entry (driver.path.course may not exist yet).
+    for (n, _) in NONE {
+        assert!(
+            keys.contains(*n) || *n == "driver.path.course",
+            "`{n}` is not a key"
+        );
+    }
+    assert!(ranged >= 70, "{ranged} ranged keys of {}", keys.len());
+    eprintln!("{ranged} of {} keys ranged", keys.len());
+}

@@ -181,6 +181,220 @@ pub const RANGES: &[KeyRange] = &[
         "a run-up of a few seconds at test speed lets the speed hold and the path follower settle before the cones",
     ),
     r(
+        "driver.steer.dwell",
+        "s",
+        0.0,
+        10.0,
+        "FMVSS 126 dwells 0.5 s; a driver holds a steer for seconds",
+    ),
+    sym(
+        "driver.steer.rate_deg_s",
+        "deg/s",
+        1500.0,
+        "a driver or a test robot (ISO 4138 slowly: 13.5 deg/s; robots reach about 1000 deg/s)",
+    ),
+    r(
+        "driver.steer.max_deg",
+        "deg",
+        0.0,
+        720.0,
+        "two turns of the hand wheel",
+    ),
+    r(
+        "driver.steer.f0",
+        "Hz",
+        0.0,
+        10.0,
+        "a driver steers below a few Hz; the tyre model is quasi-static",
+    ),
+    r(
+        "driver.steer.f1",
+        "Hz",
+        0.01,
+        10.0,
+        "a driver steers below a few Hz; the tyre model is quasi-static",
+    ),
+    soft("driver.steer.rows.time", "s", 0.0, 3600.0, "within the run"),
+    sym(
+        "driver.steer.rows.angle_deg",
+        "deg",
+        720.0,
+        "two turns of the hand wheel",
+    ),
+    soft(
+        "driver.speed.schedule.time",
+        "s",
+        0.0,
+        3600.0,
+        "within the run",
+    ),
+    r(
+        "driver.speed.schedule.speed",
+        "m/s",
+        0.0,
+        70.0,
+        "road vehicles, 0 to 250 km/h",
+    ),
+    r(
+        "driver.speed.kp",
+        "N m/(m/s)",
+        0.0,
+        1e4,
+        "the default is 600",
+    ),
+    r("driver.speed.ki", "N m/m", 0.0, 1e4, "the default is 300"),
+    r(
+        "driver.speed.max_torque",
+        "N m",
+        10.0,
+        2e4,
+        "the wheel torque of a car's engine or brakes (1500 kg at 1 g on 0.3 m wheels: 4400 N m)",
+    ),
+    r("driver.speed.front_share", "1", 0.0, 1.0, "a share"),
+    soft(
+        "driver.speed.release_time",
+        "s",
+        0.0,
+        3600.0,
+        "within the run",
+    ),
+    sym(
+        "driver.speed.release_x",
+        "m",
+        2.5e5,
+        "the distance of an hour at 250 km/h",
+    ),
+    r(
+        "driver.speed.brake_torque",
+        "N m",
+        0.0,
+        2e4,
+        "a car's friction brakes (1500 kg at 1 g on 0.3 m wheels: 4400 N m)",
+    ),
+    soft(
+        "driver.speed.brake_from",
+        "s",
+        0.0,
+        3600.0,
+        "within the run",
+    ),
+    r("driver.speed.brake_front_share", "1", 0.0, 1.0, "a share"),
+    r(
+        "driver.speed.stick_speed",
+        "rad/s",
+        0.01,
+        10.0,
+        "below, the friction law is stiff (tiny steps); above (3 m/s at the wheel), the brake fades long before standstill",
+    ),
+    sym(
+        "driver.speed.wheel_torque",
+        "N m",
+        5000.0,
+        "the drive torque at one wheel of a car",
+    ),
+    sym(
+        "driver.path.points.x",
+        "m",
+        2.5e5,
+        "the distance of an hour at 250 km/h",
+    ),
+    sym(
+        "driver.path.points.y",
+        "m",
+        2.5e5,
+        "the distance of an hour at 250 km/h",
+    ),
+    r(
+        "driver.path.follower.preview_time",
+        "s",
+        0.0,
+        5.0,
+        "drivers preview 0.5 to 2 s ahead",
+    ),
+    r(
+        "driver.path.follower.preview_distance",
+        "m",
+        0.1,
+        50.0,
+        "a few car lengths",
+    ),
+    r(
+        "driver.path.follower.lateral_gain",
+        "1",
+        0.1,
+        20.0,
+        "the default is 2 (damping ratio 0.58)",
+    ),
+    r(
+        "driver.path.follower.soft_speed",
+        "m/s",
+        0.1,
+        10.0,
+        "walking pace to town speed; the default is 1",
+    ),
+    r(
+        "driver.path.follower.integral_gain",
+        "rad/(m s)",
+        0.0,
+        1.0,
+        "the default is 0.05",
+    ),
+    r(
+        "driver.path.follower.integral_limit",
+        "rad",
+        0.0,
+        0.5,
+        "road-wheel angles of a car are below about 0.5 rad",
+    ),
+    sym(
+        "driver.path.follower.understeer_gradient",
+        "rad/(m/s^2)",
+        0.05,
+        "cars: 0 to 0.01 (Table 1: 0.0044)",
+    ),
+    r(
+        "driver.path.follower.feedforward_time",
+        "s",
+        0.0,
+        2.0,
+        "the lags of the steering and the car's yaw, 0.1 to 0.5 s",
+    ),
+    r(
+        "driver.path.follower.servo_time_constant",
+        "s",
+        1e-3,
+        1.0,
+        "a steering robot or a driver's arms",
+    ),
+    r(
+        "driver.path.follower.max_rate",
+        "rad/s",
+        0.1,
+        60.0,
+        "test robots reach about 1000 deg/s (17.5 rad/s), drivers less",
+    ),
+    r(
+        "driver.path.follower.max_angle",
+        "rad",
+        0.1,
+        20.0,
+        "hand wheels turn up to about 3 turns lock to lock",
+    ),
+    r(
+        "driver.path.follower.sideslip_weight",
+        "1",
+        0.0,
+        1.0,
+        "a weight",
+    ),
+    r(
+        "driver.path.follower.curvature_compensation",
+        "1",
+        0.0,
+        1.0,
+        "a weight",
+    ),
+    r(
         "road.gd0",
         "m^3",
         1e-6,
@@ -338,7 +552,22 @@ pub const RANGES: &[KeyRange] = &[
 
 /// The range of dotted `key` (`sensors.yaw_rate.lag` matches
 /// `sensors.*.lag`).
+///
+/// A value read from a table file a scenario names is checked by the range
+/// of the inline form: `driver.steer.file.angle_deg` by
+/// `driver.steer.rows.angle_deg`, `driver.path.file.x` by
+/// `driver.path.points.x`.
 pub fn range(key: &str) -> Option<&'static KeyRange> {
+    let inline;
+    let key = if let Some(col) = key.strip_prefix("driver.steer.file.") {
+        inline = format!("driver.steer.rows.{col}");
+        inline.as_str()
+    } else if let Some(col) = key.strip_prefix("driver.path.file.") {
+        inline = format!("driver.path.points.{col}");
+        inline.as_str()
+    } else {
+        key
+    };
     RANGES
         .iter()
         .find(|r| match r.key.strip_prefix("sensors.*.") {
