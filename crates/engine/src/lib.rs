@@ -60,6 +60,7 @@ mod print;
 mod program;
 mod signal;
 pub mod source;
+pub mod suggest;
 
 pub use algebraic_loop::{MAX_LOOP_CONDITION, MAX_LOOP_UNKNOWNS, SolvedLoop};
 pub use bond::{Bond, PortRef};

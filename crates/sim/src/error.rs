@@ -208,40 +208,9 @@ pub enum SetupError {
     Param(#[from] ParamError),
 }
 
-/// The name among `candidates` closest to `name` by edit distance (after
-/// ignoring case and `_`), if it is close enough to be a likely typo: at
-/// most 2 edits, or a third of the name's length.
-pub fn did_you_mean<'a>(name: &str, candidates: &'a [String]) -> Option<&'a str> {
-    let norm = |s: &str| -> Vec<char> {
-        s.chars()
-            .filter(|c| *c != '_' && *c != '-')
-            .map(|c| c.to_ascii_lowercase())
-            .collect()
-    };
-    let a = norm(name);
-    let limit = 2.max(a.len() / 3);
-    candidates
-        .iter()
-        .map(|c| (edit_distance(&a, &norm(c)), c))
-        .filter(|(d, _)| *d <= limit)
-        .min_by_key(|(d, _)| *d)
-        .map(|(_, c)| c.as_str())
-}
-
-/// Levenshtein distance between two character sequences.
-fn edit_distance(a: &[char], b: &[char]) -> usize {
-    let mut prev: Vec<usize> = (0..=b.len()).collect();
-    let mut cur = vec![0; b.len() + 1];
-    for (i, ca) in a.iter().enumerate() {
-        cur[0] = i + 1;
-        for (j, cb) in b.iter().enumerate() {
-            let sub = prev[j] + usize::from(ca != cb);
-            cur[j + 1] = sub.min(prev[j + 1] + 1).min(cur[j] + 1);
-        }
-        std::mem::swap(&mut prev, &mut cur);
-    }
-    prev[b.len()]
-}
+/// The name among `candidates` closest to a misspelt `name`
+/// ([`bondsim_engine::suggest::did_you_mean`], shared by every loader).
+pub use bondsim_engine::suggest::did_you_mean;
 
 /// Formats a list of names for an error message (`none` when empty).
 pub fn list(names: &[String]) -> String {

@@ -211,29 +211,13 @@ fn c64(z: nalgebra::Complex<f64>) -> C64 {
     C64 { re: z.re, im: z.im }
 }
 
-/// Edit distance, for "did you mean".
-fn distance(a: &str, b: &str) -> usize {
-    let b: Vec<char> = b.chars().collect();
-    let mut prev: Vec<usize> = (0..=b.len()).collect();
-    for (i, ca) in a.chars().enumerate() {
-        let mut cur = vec![i + 1; b.len() + 1];
-        for (j, cb) in b.iter().enumerate() {
-            let cost = usize::from(ca != *cb);
-            cur[j + 1] = (prev[j] + cost).min(prev[j + 1] + 1).min(cur[j] + 1);
-        }
-        prev = cur;
-    }
-    prev[b.len()]
-}
-
+/// ` (did you mean `x`?)` for the candidate closest to a misspelt `name`
+/// ([`bondsim_engine::suggest::did_you_mean`]), or nothing.
 fn suggest<'a>(name: &str, candidates: impl Iterator<Item = &'a str>) -> String {
-    let best = candidates
-        .map(|c| (distance(name, c), c))
-        .min_by_key(|(d, _)| *d);
-    match best {
-        Some((d, c)) if d <= name.chars().count().max(3) / 2 => format!(" (did you mean `{c}`?)"),
-        _ => String::new(),
-    }
+    let candidates: Vec<String> = candidates.map(str::to_string).collect();
+    bondsim_engine::suggest::did_you_mean(name, &candidates)
+        .map(|c| format!(" (did you mean `{c}`?)"))
+        .unwrap_or_default()
 }
 
 fn arg_err(s: String) -> LinearizeCommandError {
@@ -767,7 +751,6 @@ mod tests {
 
     #[test]
     fn edit_distance_and_suggestions() {
-        assert_eq!(distance("kitten", "sitting"), 3);
         assert_eq!(
             suggest("L.q", ["L.p", "C.q"].into_iter()),
             " (did you mean `L.p`?)"

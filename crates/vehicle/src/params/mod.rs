@@ -261,7 +261,7 @@ fn deserialise_error(
     let key = span.as_ref().and_then(|span| source::key_at(table, span));
     let line = span.as_ref().map(|span| source::line_of(text, span.start));
     let kind = if message.starts_with("unknown field") {
-        ParamsErrorKind::UnknownKey(message)
+        ParamsErrorKind::UnknownKey(format!("{message}{}", unknown_key_hint(err.message())))
     } else {
         let expected = key
             .as_deref()
@@ -275,6 +275,28 @@ fn deserialise_error(
         line,
         kind,
     }
+}
+
+/// `; did you mean `x`?` for serde's `unknown field `y`, expected one of
+/// `a`, `b`, ...` when one accepted key is close to the misspelt one
+/// ([`bondsim_engine::suggest::did_you_mean`]), else empty.
+fn unknown_key_hint(message: &str) -> String {
+    let Some(rest) = message.strip_prefix("unknown field `") else {
+        return String::new();
+    };
+    let Some((name, accepted)) = rest.split_once("`, expected") else {
+        return String::new();
+    };
+    // The accepted keys are every other backquoted piece.
+    let accepted: Vec<String> = accepted
+        .split('`')
+        .skip(1)
+        .step_by(2)
+        .map(str::to_string)
+        .collect();
+    bondsim_engine::suggest::did_you_mean(name, &accepted)
+        .map(|m| format!("; did you mean `{m}`?"))
+        .unwrap_or_default()
 }
 
 /// What the key at dotted `path` accepts, in words.

@@ -143,6 +143,42 @@ fn unknown_key_in_sub_table_is_named() {
     assert!(matches!(err.kind, ParamsErrorKind::UnknownKey(_)));
 }
 
+/// A misspelt key gets the closest accepted key of its section (issue 11:
+/// before, only the list of every key).
+#[test]
+fn a_misspelt_key_gets_a_suggestion() {
+    for (text, key, hint) in [
+        (
+            "[body]\nmasss = 1500\n",
+            "body.masss",
+            "did you mean `mass`?",
+        ),
+        (
+            "[brakes]\npad_radius = 0.1\n",
+            "brakes",
+            "did you mean `brake`?",
+        ),
+        (
+            "[tyre.pacejka]\nLat_Shape = 1.3\n",
+            "tyre.pacejka.Lat_Shape",
+            "did you mean `lat_shape`?",
+        ),
+        (
+            "[suspension]\nstifness = 1\n",
+            "suspension.stifness",
+            "did you mean `stiffness`?",
+        ),
+    ] {
+        let err = parse(text).unwrap_err();
+        assert_eq!(err.key(), Some(key), "{err}");
+        let msg = err.to_string();
+        assert!(msg.ends_with(&format!("{hint})")), "{msg}");
+    }
+    // Nothing close: the list only.
+    let msg = parse("[body]\nwheelbase = 2\n").unwrap_err().to_string();
+    assert!(!msg.contains("did you mean"), "{msg}");
+}
+
 #[test]
 fn non_finite_values_are_rejected() {
     for value in ["nan", "+nan", "-nan", "inf", "+inf", "-inf"] {
