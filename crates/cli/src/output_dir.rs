@@ -518,9 +518,9 @@ pub fn finish_in_place(
         .filter(|(n, _)| n != MANIFEST)
         .partition(|(n, _)| ours(n));
     let path = target.join(MANIFEST);
-    let text = std::fs::read_to_string(&path).map_err(|e| OutputError::Write {
+    let text = read_manifest(&path).map_err(|message| OutputError::Write {
         path: path.display().to_string(),
-        message: io_message(&e),
+        message,
     })?;
     let mut manifest: Value = serde_json::from_str(&text).map_err(|e| OutputError::Write {
         path: path.display().to_string(),
@@ -560,11 +560,20 @@ struct PreviousRun {
     listed: Vec<String>,
 }
 
+/// A folder's `manifest.json` through the project's guarded reader: a
+/// regular file of at most 64 MiB. Before, a FIFO in its place blocked
+/// `--force` and `sweep --resume` for ever, and `/dev/zero` was read until
+/// memory ran out.
+fn read_manifest(path: &Path) -> Result<String, String> {
+    bondsim_engine::source::read_text(path, bondsim_engine::source::DEFAULT_MAX_BYTES)
+        .map_err(|e| e.reason())
+}
+
 fn previous_run(target: &Path) -> PreviousRun {
     // Files (and empty folders) at any depth: a sweep's `figures/*.png`
     // are listed one by one in its manifest.
     let present = entries(target).into_iter().map(|(n, _)| n).collect();
-    let listed = std::fs::read_to_string(target.join(MANIFEST))
+    let listed = read_manifest(&target.join(MANIFEST))
         .ok()
         .and_then(|s| serde_json::from_str::<Value>(&s).ok())
         .and_then(|v| {

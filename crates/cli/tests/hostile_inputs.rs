@@ -216,3 +216,119 @@ fn a_huge_line_in_an_error_is_cut_short() {
         assert!(e.contains("characters in all"), "{args:?}: {e}");
     }
 }
+
+/// `sweep --resume` and `sweep merge` read back a results folder's
+/// `results.csv` and `manifest.json`. Before, both were read whole with no
+/// check: `/dev/zero` in their place (or a FIFO, which blocks for ever) was
+/// read until memory ran out. Now each is a regular file of at most a
+/// stated size (64 MiB for the manifest, 1 GiB for the table), else an
+/// error naming it.
+#[cfg(unix)]
+#[test]
+fn resume_and_merge_refuse_special_and_huge_folder_files() {
+    let tmp = Tmp::new("folder-files");
+    let sc = tmp.file(
+        "s.toml",
+        "[sim]\nduration = 0.02\n[initial]\nspeed = 10\n[output]\ninterval = 0.01\n",
+    );
+    let sweep = tmp.file(
+        "sweep.toml",
+        &format!(
+            "[sweep]\nscenario = \"{sc}\"\nmetrics = [\"final_speed\"]\n[[sweep.axis]]\nkey = \"initial.speed\"\nvalues = [10.0, 11.0]\n"
+        ),
+    );
+    let run = |args: &[&str]| {
+        Command::new("sh")
+            .arg("-c")
+            .arg("ulimit -v 4000000 && exec timeout 120 \"$0\" \"$@\"")
+            .arg(env!("CARGO_BIN_EXE_bondsim"))
+            .args(args)
+            .output()
+            .unwrap()
+    };
+    let good = tmp.arg("good");
+    let o = run(&["sweep", &sweep, "--out", &good, "--no-figures"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let fifo_ok = |p: &str| {
+        Command::new("mkfifo")
+            .arg(p)
+            .status()
+            .is_ok_and(|s| s.success())
+    };
+    // (file replaced, by what, what the message must say)
+    let mut cases: Vec<(&str, &str, &str)> = vec![
+        ("results.csv", "zero", "not a regular file"),
+        ("manifest.json", "zero", "not a regular file"),
+        ("results.csv", "huge", "more than the limit"),
+        ("manifest.json", "huge", "more than the limit"),
+    ];
+    if fifo_ok(&tmp.arg("probe.fifo")) {
+        cases.push(("results.csv", "fifo", "not a regular file"));
+        cases.push(("manifest.json", "fifo", "not a regular file"));
+    }
+    for (k, (name, how, says)) in cases.into_iter().enumerate() {
+        let dir = tmp.arg(&format!("bad{k}"));
+        let o = run(&["sweep", &sweep, "--out", &dir, "--no-figures"]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let target = format!("{dir}/{name}");
+        std::fs::remove_file(&target).unwrap();
+        match how {
+            "zero" => std::os::unix::fs::symlink("/dev/zero", &target).unwrap(),
+            "fifo" => assert!(fifo_ok(&target)),
+            // Sparse: 2 GiB of size, no disk.
+            _ => std::fs::File::create(&target)
+                .unwrap()
+                .set_len(2 << 30)
+                .unwrap(),
+        }
+        let merged = tmp.arg(&format!("merged{k}"));
+        for args in [
+            vec!["sweep", &sweep, "--out", &dir, "--resume", "--no-figures"],
+            vec!["sweep", "merge", &dir, &good, "--out", &merged],
+        ] {
+            let o = run(&args);
+            let e = stderr(&o);
+            assert_eq!(o.status.code(), Some(1), "{name} {how} {args:?}: {e}");
+            assert!(
+                e.contains(name) && e.contains(says),
+                "{name} {how} {args:?}: {e}"
+            );
+        }
+    }
+}
+
+/// A sweep records each run's warnings (issue 11: before, `bondsim run`
+/// printed them but a sweep's runs kept none): a `warnings` column in
+/// results.csv and a count with the most frequent ones in summary.md.
+#[test]
+fn a_sweep_records_each_runs_warnings() {
+    let tmp = Tmp::new("sweep-warnings");
+    let sc = tmp.file(
+        "s.toml",
+        "[sim]\nduration = 0.02\n[initial]\nspeed = 10\n[output]\ninterval = 0.01\n",
+    );
+    let sweep = tmp.file(
+        "sweep.toml",
+        &format!(
+            "[sweep]\nscenario = \"{sc}\"\nmetrics = [\"final_speed\"]\n[[sweep.axis]]\nkey = \"initial.speed\"\nvalues = [10.0, 100.0]\n"
+        ),
+    );
+    let out = tmp.arg("out");
+    let o = bondsim(&["sweep", &sweep, "--out", &out, "--no-figures"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let csv = std::fs::read_to_string(format!("{out}/results.csv")).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(lines[0], "run,initial.speed,final_speed,warnings,status");
+    assert!(lines[1].ends_with(",,ok"), "{csv}");
+    assert!(
+        lines[2].contains("`initial.speed` = 100 m/s is outside the plausible range [0, 70] m/s")
+            && lines[2].ends_with(",ok"),
+        "{csv}"
+    );
+    let md = std::fs::read_to_string(format!("{out}/summary.md")).unwrap();
+    assert!(md.contains("(2 ok, 0 failed); 1 with warnings."), "{md}");
+    assert!(
+        md.contains("| 1 | ") && md.contains("`initial.speed` = 100 m/s"),
+        "{md}"
+    );
+}

@@ -112,7 +112,7 @@ fn one_and_two_threads_give_the_same_bytes() {
     let lines: Vec<&str> = a.lines().collect();
     assert_eq!(
         lines[0],
-        "run,initial.speed,vehicle.tyre.road_friction,road.seed,yaw_ratio,final_speed,max_abs_slip_rl,status"
+        "run,initial.speed,vehicle.tyre.road_friction,road.seed,yaw_ratio,final_speed,max_abs_slip_rl,warnings,status"
     );
     assert_eq!(lines.len(), 13);
     let seeds: std::collections::BTreeSet<&str> = lines[1..]
@@ -482,11 +482,11 @@ values = [0.25, 1.0]
     let mut lines = csv.lines();
     assert_eq!(
         lines.next().unwrap(),
-        "run,vehicle.tyre.road_friction,pass,yaw_ratio_1_00,lateral_displacement.margin,lateral_displacement.pass,A_deg,status"
+        "run,vehicle.tyre.road_friction,pass,yaw_ratio_1_00,lateral_displacement.margin,lateral_displacement.pass,A_deg,warnings,status"
     );
     let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
     assert_eq!(rows.len(), 2, "{csv}");
-    assert!(rows.iter().all(|r| r[7] == "ok"), "{csv}");
+    assert!(rows.iter().all(|r| r[8] == "ok"), "{csv}");
 
     // The same vehicle through `bondsim test`.
     let car = dir.join("car.toml");

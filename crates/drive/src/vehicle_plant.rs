@@ -421,3 +421,35 @@ pub fn simulation_from_scenario(
 pub fn simulation_from_file(path: &Path) -> Result<Simulation<VehiclePlant>, RunSetupError> {
     simulation_from_scenario(&Scenario::from_file(path)?)
 }
+
+/// What a finished vehicle run warns of: its vehicle parameters outside
+/// their plausible range, then what its validity monitor counted (wheels
+/// off the ground, suspension beyond its travel, slip beyond the tyre
+/// model's range). Each a line; empty for a clean run.
+pub fn vehicle_run_warnings(sim: &Simulation<VehiclePlant>) -> Vec<String> {
+    let mut out: Vec<String> = sim
+        .plant()
+        .vehicle()
+        .params()
+        .warnings()
+        .iter()
+        .map(ToString::to_string)
+        .collect();
+    out.extend(sim.warnings().iter().map(ToString::to_string));
+    out
+}
+
+/// Every warning of a finished run of `scenario`, as `bondsim run` prints
+/// and records them: the scenario's values outside their plausible range
+/// ([`Scenario::warnings`], each naming the file and line), then
+/// [`vehicle_run_warnings`]. The sweep runner, the Python package and the
+/// CLI record the same list.
+pub fn run_warnings(scenario: &Scenario, sim: &Simulation<VehiclePlant>) -> Vec<String> {
+    let mut out: Vec<String> = scenario
+        .warnings()
+        .iter()
+        .map(ToString::to_string)
+        .collect();
+    out.extend(vehicle_run_warnings(sim));
+    out
+}

@@ -122,6 +122,7 @@ pub fn model_description(h: &Header<'_>, table: &VariableTable, ifaces: Interfac
         "  </TypeDefinitions>\n",
         "  <LogCategories>\n",
         "    <Category name=\"logStatusError\" description=\"why a call returned fmi2Error\"/>\n",
+        "    <Category name=\"logStatusWarning\" description=\"a vehicle parameter outside its plausible range (the results may be outside the model's validity), logged at fmi2Instantiate and when a call compiles changed parameters\"/>\n",
         "    <Category name=\"logAll\" description=\"every message\"/>\n",
         "  </LogCategories>\n",
     ));

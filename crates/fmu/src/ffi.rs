@@ -39,11 +39,13 @@ pub type fmi2Boolean = c_int;
 pub type fmi2String = *const c_char;
 /// A byte of a serialised state.
 pub type fmi2Byte = c_char;
-/// fmi2OK = 0, fmi2Error = 3.
+/// fmi2OK = 0, fmi2Warning = 1, fmi2Error = 3.
 pub type fmi2Status = c_int;
 
 /// `fmi2OK`.
 pub const OK: fmi2Status = 0;
+/// `fmi2Warning`.
+pub const WARNING: fmi2Status = 1;
 /// `fmi2Error`.
 pub const ERROR: fmi2Status = 3;
 
@@ -105,6 +107,15 @@ impl Component {
             )
         };
     }
+
+    /// Logs the instance's warnings not logged before (vehicle parameters
+    /// outside their plausible range, after a compile), each as
+    /// `fmi2Warning` in category `logStatusWarning`.
+    fn log_warnings(&mut self) {
+        for w in self.instance.take_warnings() {
+            self.log(WARNING, c"logStatusWarning", &w);
+        }
+    }
 }
 
 /// Logs through an importer's logger when no component exists yet.
@@ -154,7 +165,13 @@ fn with(
     // from fmi2Instantiate and the importer has not freed; FMI 2.0 forbids
     // concurrent calls on one instance.
     let comp = unsafe { &mut *(c as *mut Component) };
-    match catch_unwind(AssertUnwindSafe(|| f(&mut comp.instance))) {
+    let result = catch_unwind(AssertUnwindSafe(|| f(&mut comp.instance)));
+    // A call that compiled (fmi2ExitInitializationMode after parameters
+    // were set, ...) may have new warnings.
+    if result.is_ok() {
+        comp.log_warnings();
+    }
+    match result {
         Ok(Ok(())) => OK,
         Ok(Err(e)) => {
             comp.log(ERROR, c"logStatusError", &e.to_string());
@@ -295,13 +312,15 @@ pub unsafe extern "C" fn fmi2Instantiate(
                 Some(f) => (f.logger, f.component_environment),
                 None => (None, std::ptr::null_mut()),
             };
-            let comp = Box::new(Component {
+            let mut comp = Box::new(Component {
                 name,
                 logger,
                 env,
                 logging: logging_on != 0,
                 instance,
             });
+            // The resources' own values outside their plausible range.
+            comp.log_warnings();
             return Box::into_raw(comp) as fmi2Component;
         }
         Ok(Err(e)) => e.to_string(),

@@ -101,6 +101,8 @@ pub struct Instance {
     dx_fresh: bool,
     /// Whether `y` belongs to the current (t, x, u).
     y_fresh: bool,
+    /// The warnings [`Instance::take_warnings`] has returned.
+    warned: Vec<String>,
 }
 
 impl std::fmt::Debug for Instance {
@@ -157,7 +159,30 @@ impl Instance {
             y: vec![0.0; p],
             dx_fresh: false,
             y_fresh: false,
+            warned: Vec::new(),
         })
+    }
+
+    /// The warnings of the compiled model not returned before: for the
+    /// vehicle, its parameters outside their plausible range
+    /// (`bondsim_vehicle::params::ranges`), as `bondsim run` prints them,
+    /// prefixed with the resources' origin. The FMI layer logs them.
+    pub fn take_warnings(&mut self) -> Vec<String> {
+        let Some(v) = &self.compiled.vehicle else {
+            return Vec::new();
+        };
+        let now: Vec<String> = v
+            .params()
+            .warnings()
+            .iter()
+            .map(|w| format!("{}: {w}", self.source.origin))
+            .collect();
+        let new: Vec<String> = now
+            .into_iter()
+            .filter(|w| !self.warned.contains(w))
+            .collect();
+        self.warned.extend(new.iter().cloned());
+        new
     }
 
     /// The variables.

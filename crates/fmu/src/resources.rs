@@ -94,10 +94,18 @@ pub fn location_to_path(location: &str) -> Result<PathBuf, FmuError> {
     Ok(PathBuf::from(s))
 }
 
+/// Largest resource file the FMU reads \[bytes\]: 64 MiB, the project's
+/// cap for model and parameter files.
+pub const RESOURCE_MAX_BYTES: u64 = bondsim_engine::source::DEFAULT_MAX_BYTES;
+
+/// Reads one of the FMU's own resource files through the project's guarded
+/// reader: a regular UTF-8 file of at most [`RESOURCE_MAX_BYTES`]. Before,
+/// a FIFO or `/dev/zero` put in the unpacked resources hung the importer
+/// or took its memory inside `fmi2Instantiate`.
 fn read(path: &Path, location: &str) -> Result<String, FmuError> {
-    std::fs::read_to_string(path).map_err(|e| FmuError::Resources {
+    bondsim_engine::source::read_text(path, RESOURCE_MAX_BYTES).map_err(|e| FmuError::Resources {
         location: location.to_string(),
-        message: format!("cannot read {}: {e}", path.display()),
+        message: format!("cannot read {}: {}", path.display(), e.reason()),
     })
 }
 
@@ -136,6 +144,59 @@ pub fn load(location: &str) -> Result<(ModelSource, String), FmuError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The FMU's resource files are read through the guarded reader: a
+    /// manifest or model text that is `/dev/zero`, a FIFO or a huge file is
+    /// an error naming it (before: read until memory ran out, or blocked).
+    #[cfg(unix)]
+    #[test]
+    fn special_and_huge_resource_files_are_refused() {
+        let dir = std::env::temp_dir().join(format!("bondsim-fmu-res-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        let location = format!("file://{}", dir.display());
+        let manifest = dir.join(MANIFEST);
+        let fifo = |p: &Path| {
+            std::process::Command::new("mkfifo")
+                .arg(p)
+                .status()
+                .is_ok_and(|s| s.success())
+        };
+        // The manifest itself.
+        std::os::unix::fs::symlink("/dev/zero", &manifest).unwrap();
+        let e = load(&location).unwrap_err().to_string();
+        assert!(
+            e.contains(MANIFEST) && e.contains("not a regular file"),
+            "{e}"
+        );
+        std::fs::remove_file(&manifest).unwrap();
+        std::fs::File::create(&manifest)
+            .unwrap()
+            .set_len(RESOURCE_MAX_BYTES + 1)
+            .unwrap();
+        let e = load(&location).unwrap_err().to_string();
+        assert!(e.contains("more than the limit"), "{e}");
+        std::fs::remove_file(&manifest).unwrap();
+        if fifo(&manifest) {
+            let e = load(&location).unwrap_err().to_string();
+            assert!(e.contains("not a regular file"), "{e}");
+            std::fs::remove_file(&manifest).unwrap();
+        }
+        // The model text it names.
+        for target in ["/dev/zero", "model.toml"] {
+            std::fs::write(
+                &manifest,
+                format!("kind = \"model\"\nfile = \"{target}\"\n"),
+            )
+            .unwrap();
+            if target == "model.toml" && !fifo(&dir.join(target)) {
+                continue;
+            }
+            let e = load(&location).unwrap_err().to_string();
+            assert!(e.contains("not a regular file"), "{target}: {e}");
+        }
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 
     #[test]
     fn resource_uris_become_paths() {

@@ -38,6 +38,7 @@ use pyo3::prelude::*;
 fn bondsim(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("BondsimError", m.py().get_type::<error::BondsimError>())?;
+    m.add("BondsimWarning", m.py().get_type::<error::BondsimWarning>())?;
     m.add_class::<model::Model>()?;
     m.add_class::<controller::Controller>()?;
     m.add_function(wrap_pyfunction!(model::vehicle, m)?)?;

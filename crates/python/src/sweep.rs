@@ -105,6 +105,9 @@ fn metric_column(records: &[RunRecord], j: usize) -> Vec<f64> {
 /// * one float64 array per metric, NaN where the metric does not apply
 ///   or the run failed; a pass/fail metric is 1.0 (pass) or 0.0 (fail),
 ///   so ``numpy.nanmean`` is its pass rate;
+/// * ``warnings``: a list of str, the run's warnings (values outside their
+///   plausible range, conditions the validity monitor counted) joined by
+///   `` | `` as in ``results.csv``, ``""`` for none;
 /// * ``status``: a list of str, ``"ok"`` or the run's error message;
 /// * with ``traces=True``, ``traces``: one trace per run (a dict of
 ///   arrays as ``bondsim.run`` returns, ``None`` for a failed run).
@@ -141,6 +144,9 @@ pub fn sweep<'py>(
     for (j, name) in done.metrics.iter().enumerate() {
         d.set_item(name, PyArray1::from_vec(py, metric_column(records, j)))?;
     }
+    // As results.csv's `warnings` cell: joined, empty for none.
+    let warnings: Vec<String> = records.iter().map(RunRecord::warnings_cell).collect();
+    d.set_item("warnings", warnings)?;
     let status: Vec<String> = records
         .iter()
         .map(|r| match &r.status {

@@ -72,8 +72,10 @@ impl Manifest {
     /// Reads `DIR/manifest.json`.
     pub fn read(dir: &Path) -> Result<Self, SweepError> {
         let path = dir.join(MANIFEST_FILE);
+        // A manifest is a few kB; the project's default cap (64 MiB) keeps
+        // a huge or special file from being read whole.
         let text =
-            std::fs::read_to_string(&path).map_err(|e| SweepError::io(&path, "cannot read", e))?;
+            crate::results::read_folder_file(&path, bondsim_engine::source::DEFAULT_MAX_BYTES)?;
         serde_json::from_str(&text).map_err(|e| SweepError::Results {
             path: path.display().to_string(),
             message: format!("not a sweep manifest: {e}"),

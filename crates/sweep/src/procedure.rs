@@ -100,12 +100,15 @@ impl BaseProcedure {
                 "Table 1 (vehicle/default.toml)".to_string(),
             ),
             Some(path) => {
-                let bytes =
-                    std::fs::read(path).map_err(|e| SweepError::io(path, "cannot read", e))?;
+                // A regular file of at most 64 MiB, UTF-8 (not `/dev/zero`).
                 let label = path.display().to_string();
-                let text = String::from_utf8(bytes).map_err(|_| SweepError::Results {
+                let text = bondsim_engine::source::read_text(
+                    path,
+                    bondsim_engine::source::DEFAULT_MAX_BYTES,
+                )
+                .map_err(|e| SweepError::Results {
                     path: label.clone(),
-                    message: "not UTF-8 text".into(),
+                    message: format!("cannot read: {}", e.reason()),
                 })?;
                 let params = VehicleParams::from_toml_str(&text, &label)
                     .map_err(|e| SweepError::Scenario(format!("{file}: `sweep.vehicle`: {e}")))?;

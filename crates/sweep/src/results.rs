@@ -16,13 +16,50 @@ use crate::error::SweepError;
 /// The file name of the results table.
 pub const RESULTS_FILE: &str = "results.csv";
 
-/// Column names of a sweep's table.
+/// Largest `results.csv` read back (`--resume`, `sweep merge`) \[bytes\]:
+/// 1 GiB, a million runs of 1 kB rows. WHY a cap: the table is read into
+/// memory whole; a bigger file (or `/dev/zero` put in its place) is
+/// refused with a message instead of exhausting memory.
+pub const RESULTS_MAX_BYTES: u64 = 1 << 30;
+
+/// Reads a results-folder file (`results.csv`, `manifest.json`) as text
+/// through the project's guarded reader
+/// ([`bondsim_engine::source::read_text`]): a regular file of at most
+/// `max_bytes`, UTF-8; a folder, a device, a FIFO or a bigger file is an
+/// error naming the path.
+pub fn read_folder_file(path: &Path, max_bytes: u64) -> Result<String, SweepError> {
+    bondsim_engine::source::read_text(path, max_bytes).map_err(|e| SweepError::Results {
+        path: path.display().to_string(),
+        message: format!("cannot read: {}", e.reason()),
+    })
+}
+
+/// Column names of a sweep's table: `run`, the axes, the metrics,
+/// `warnings`, `status`.
 pub fn header(axes: &[String], metrics: &[String]) -> Vec<String> {
     let mut h = vec!["run".to_string()];
     h.extend(axes.iter().cloned());
     h.extend(metrics.iter().cloned());
+    h.push(WARNINGS_COLUMN.into());
     h.push("status".into());
     h
+}
+
+/// The column of a run's warnings (values outside their plausible range,
+/// conditions the validity monitor counted), joined by
+/// [`WARNING_SEPARATOR`]; empty for a run without.
+pub const WARNINGS_COLUMN: &str = "warnings";
+
+/// What separates two warnings in the `warnings` cell.
+pub const WARNING_SEPARATOR: &str = " | ";
+
+/// The warnings of a `warnings` cell, one a string.
+pub fn split_warnings(cell: &str) -> Vec<&str> {
+    if cell.is_empty() {
+        Vec::new()
+    } else {
+        cell.split(WARNING_SEPARATOR).collect()
+    }
 }
 
 /// Encodes one CSV record (with its newline) exactly as the table holds it.
@@ -51,8 +88,7 @@ impl ResultsTable {
     /// different contents is an error, twice with the same is one row.
     pub fn read(path: &Path) -> Result<Self, SweepError> {
         let label = path.display().to_string();
-        let text =
-            std::fs::read_to_string(path).map_err(|e| SweepError::io(path, "cannot read", e))?;
+        let text = read_folder_file(path, RESULTS_MAX_BYTES)?;
         let complete = match text.rfind('\n') {
             Some(i) => &text[..=i],
             None => "",
@@ -183,26 +219,37 @@ mod tests {
             "1".into(),
             "12.5".into(),
             "".into(),
+            "".into(),
             "error: a, \"quoted\"\nmessage".into(),
         ];
-        let r0 = vec!["0".into(), "10.0".into(), "9.5".into(), "ok".into()];
+        let r0 = vec![
+            "0".into(),
+            "10.0".into(),
+            "9.5".into(),
+            "a | b".into(),
+            "ok".into(),
+        ];
         app.append(&r1).unwrap();
         app.append(&r0).unwrap();
         drop(app);
         // A torn last line.
         let mut f = OpenOptions::new().append(true).open(&path).unwrap();
-        f.write_all(b"2,13.0,1").unwrap();
+        f.write_all(b"2,13.0,1,").unwrap();
         drop(f);
         let t = ResultsTable::read(&path).unwrap();
         assert_eq!(t.rows.len(), 2);
         assert_eq!(t.rows[&1], r1);
         let csv = t.to_csv();
         assert!(
-            csv.starts_with("run,initial.speed,final_speed,status\n0,10.0,9.5,ok\n1,"),
+            csv.starts_with(
+                "run,initial.speed,final_speed,warnings,status\n0,10.0,9.5,a | b,ok\n1,"
+            ),
             "{csv}"
         );
         t.write_atomic(&path).unwrap();
         assert_eq!(ResultsTable::read(&path).unwrap(), t);
+        assert_eq!(split_warnings(&t.rows[&0][3]), ["a", "b"]);
+        assert!(split_warnings("").is_empty());
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }

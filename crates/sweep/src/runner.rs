@@ -17,7 +17,8 @@ use std::sync::{Mutex, OnceLock};
 
 use bondsim_drive::closed_loop::from_parts;
 use bondsim_drive::scenario::Scenario;
-use bondsim_drive::vehicle_plant::{VehiclePlant, simulation_from_scenario};
+use bondsim_drive::validity::VehicleMonitor;
+use bondsim_drive::vehicle_plant::{VehiclePlant, run_warnings, simulation_from_scenario};
 use bondsim_sim::runner::Simulation;
 use bondsim_sim::trace::Trace;
 use bondsim_vehicle::Vehicle;
@@ -128,6 +129,9 @@ pub struct RunRecord {
     pub values: Vec<AxisValue>,
     /// The metrics, in the sweep's order (empty if the run failed).
     pub metrics: Vec<MetricValue>,
+    /// What the run warned of (values outside their plausible range,
+    /// conditions the validity monitor counted), each on one line.
+    pub warnings: Vec<String>,
     /// `Ok` or the error message (one line).
     pub status: Result<(), String>,
     /// The trace, when asked for.
@@ -135,9 +139,19 @@ pub struct RunRecord {
 }
 
 impl RunRecord {
+    /// The `warnings` cell: each warning on one line, joined by
+    /// [`crate::results::WARNING_SEPARATOR`]; empty for none.
+    pub fn warnings_cell(&self) -> String {
+        self.warnings
+            .iter()
+            .map(|w| one_line(w))
+            .collect::<Vec<_>>()
+            .join(crate::results::WARNING_SEPARATOR)
+    }
+
     /// The row's `results.csv` fields.
     pub fn fields(&self, metric_count: usize) -> Vec<String> {
-        let mut f = Vec::with_capacity(2 + self.values.len() + metric_count);
+        let mut f = Vec::with_capacity(3 + self.values.len() + metric_count);
         f.push(self.run.to_string());
         f.extend(self.values.iter().map(ToString::to_string));
         for j in 0..metric_count {
@@ -148,6 +162,7 @@ impl RunRecord {
                     .unwrap_or_default(),
             );
         }
+        f.push(self.warnings_cell());
         f.push(match &self.status {
             Ok(()) => "ok".to_string(),
             Err(m) => m.clone(),
@@ -476,28 +491,35 @@ impl Sweep {
         let plant = VehiclePlant::new(vehicle);
         let parts = sc.build(&plant.geometry()).map_err(|e| e.to_string())?;
         let x0 = plant.initial_state(parts.initial_speed);
-        from_parts(plant, x0, parts).map_err(|e| e.to_string())
+        // The validity monitor of `bondsim run`: a run that leaves physical
+        // bounds fails with the cause, and what it counted is a warning.
+        let monitor = Box::new(VehicleMonitor::new(sc.sim.integrator, sc.sim.step));
+        from_parts(plant, x0, parts)
+            .and_then(|sim| sim.with_monitor(monitor))
+            .map_err(|e| e.to_string())
     }
 
     /// Runs one prepared run; never panics (a panic becomes the status).
     pub fn run_one(&self, p: &PreparedRun, metrics: &dyn MetricSet, keep_trace: bool) -> RunRecord {
         let outcome = std::panic::catch_unwind(AssertUnwindSafe(|| {
-            let (values, trace) = match (&self.base, &p.input) {
+            let (values, trace, warnings) = match (&self.base, &p.input) {
                 (Base::Scenario(base), RunInput::Scenario { scenario, params }) => {
                     let mut sim = self.simulation(base, scenario, params)?;
                     let trace = sim.run(|_| {}).map_err(|e| e.to_string())?;
                     let values = metrics.evaluate(&self.spec.metrics, scenario, &trace);
-                    (values, Some(trace))
+                    (values, Some(trace), run_warnings(scenario, &sim))
                 }
                 (Base::Procedure(base), RunInput::Procedure { params, control }) => {
-                    let outcome = base.run(params.as_ref().unwrap_or(&base.params), *control)?;
+                    let params = params.as_ref().unwrap_or(&base.params);
+                    let outcome = base.run(params, *control)?;
                     let values = self
                         .spec
                         .metrics
                         .iter()
                         .map(|m| metric_of(&outcome.report, m))
                         .collect();
-                    (values, None)
+                    let warnings = params.warnings().iter().map(ToString::to_string).collect();
+                    (values, None, warnings)
                 }
                 _ => unreachable!("a run's input is of its sweep's kind"),
             };
@@ -510,11 +532,16 @@ impl Sweep {
                     other => other,
                 })
                 .collect();
-            Ok::<_, String>((values, trace))
+            Ok::<_, String>((values, trace, warnings))
         }));
-        let (metrics, status, trace) = match outcome {
-            Ok(Ok((m, t))) => (m, Ok(()), t.filter(|_| keep_trace)),
-            Ok(Err(e)) => (Vec::new(), Err(one_line(&format!("error: {e}"))), None),
+        let (metrics, status, trace, warnings) = match outcome {
+            Ok(Ok((m, t, w))) => (m, Ok(()), t.filter(|_| keep_trace), w),
+            Ok(Err(e)) => (
+                Vec::new(),
+                Err(one_line(&format!("error: {e}"))),
+                None,
+                Vec::new(),
+            ),
             Err(panic) => {
                 let msg = panic
                     .downcast_ref::<String>()
@@ -525,6 +552,7 @@ impl Sweep {
                     Vec::new(),
                     Err(one_line(&format!("error: the run panicked: {msg}"))),
                     None,
+                    Vec::new(),
                 )
             }
         };
@@ -532,6 +560,7 @@ impl Sweep {
             run: p.run,
             values: p.values.clone(),
             metrics,
+            warnings,
             status,
             trace,
         }

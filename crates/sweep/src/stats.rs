@@ -6,7 +6,7 @@
 //! same bits), so a merged sweep and a single-process one have the same
 //! summary.
 
-use crate::results::ResultsTable;
+use crate::results::{ResultsTable, WARNINGS_COLUMN, split_warnings};
 
 /// The percentiles reported, in percent.
 pub const PERCENTILES: [f64; 5] = [5.0, 25.0, 50.0, 75.0, 95.0];
@@ -65,6 +65,11 @@ pub struct SweepSummary {
     pub failed: usize,
     /// Per metric.
     pub metrics: Vec<MetricSummary>,
+    /// Rows whose `warnings` cell is not empty.
+    pub warned: usize,
+    /// The most frequent warnings (text, rows that have it), at most 10,
+    /// most frequent first (ties in text order).
+    pub warnings: Vec<(String, usize)>,
 }
 
 /// Percentile `q` (0-100) of sorted `v`, linear between order statistics.
@@ -201,12 +206,35 @@ pub fn summarize(table: &ResultsTable, metrics: &[String]) -> SweepSummary {
             not_applicable: na,
         });
     }
+    let (warned, warnings) = match table.column_index(WARNINGS_COLUMN) {
+        Some(w) => {
+            let mut count: std::collections::BTreeMap<&str, usize> = Default::default();
+            let mut warned = 0;
+            for r in table.rows.values() {
+                let cell = split_warnings(&r[w]);
+                warned += usize::from(!cell.is_empty());
+                let distinct: std::collections::BTreeSet<&str> = cell.into_iter().collect();
+                for text in distinct {
+                    *count.entry(text).or_default() += 1;
+                }
+            }
+            let mut list: Vec<(String, usize)> =
+                count.into_iter().map(|(t, n)| (t.to_string(), n)).collect();
+            list.sort_by(|a, b| b.1.cmp(&a.1).then_with(|| a.0.cmp(&b.0)));
+            list.truncate(10);
+            (warned, list)
+        }
+        // A table written before the column existed.
+        None => (0, Vec::new()),
+    };
     SweepSummary {
         runs: table.rows.len(),
         ok,
         failed: table.rows.len() - ok,
         failures,
         metrics: out,
+        warned,
+        warnings,
     }
 }
 
@@ -234,8 +262,8 @@ impl SweepSummary {
             s.push('\n');
         }
         s.push_str(&format!(
-            "\nRuns: {} ({} ok, {} failed).\n\n",
-            self.runs, self.ok, self.failed
+            "\nRuns: {} ({} ok, {} failed); {} with warnings.\n\n",
+            self.runs, self.ok, self.failed, self.warned
         ));
         let numeric: Vec<&MetricSummary> = self
             .metrics
@@ -300,6 +328,15 @@ impl SweepSummary {
                 }
             }
         }
+        if !self.warnings.is_empty() {
+            s.push_str(&format!(
+                "\nWarnings ({} runs; the `warnings` column of results.csv has each run's; most frequent first):\n\n| runs | warning |\n|---:|---|\n",
+                self.warned
+            ));
+            for (text, n) in &self.warnings {
+                s.push_str(&format!("| {n} | {} |\n", text.replace('|', "\\|")));
+            }
+        }
         if !self.failures.is_empty() {
             s.push_str("\nFirst failed runs:\n\n");
             for (run, msg) in &self.failures {
@@ -342,5 +379,31 @@ mod tests {
         );
         assert_eq!(s.metrics[0].not_applicable, 1);
         assert!(s.markdown("x", &[]).contains("66.7 %"));
+        assert_eq!(s.warned, 0);
+    }
+
+    #[test]
+    fn warnings_are_counted_by_run() {
+        let mut t = ResultsTable {
+            header: vec!["run".into(), "warnings".into(), "status".into()],
+            ..Default::default()
+        };
+        for (i, w) in ["", "a | b", "b", "b | b", "c"].iter().enumerate() {
+            t.rows
+                .insert(i as u64, vec![i.to_string(), w.to_string(), "ok".into()]);
+        }
+        let s = summarize(&t, &[]);
+        assert_eq!(s.warned, 4);
+        assert_eq!(
+            s.warnings,
+            [
+                ("b".to_string(), 3),
+                ("a".to_string(), 1),
+                ("c".to_string(), 1)
+            ]
+        );
+        let md = s.markdown("x", &[]);
+        assert!(md.contains("5 ok, 0 failed); 4 with warnings."), "{md}");
+        assert!(md.contains("| 3 | b |"), "{md}");
     }
 }

@@ -282,16 +282,7 @@ fn draw_figures<'a>(
 /// plausible range, then the conditions its validity monitor counted (the
 /// scenario's own values outside their range: [`Scenario::warnings`]).
 pub fn run_warnings(sim: &Simulation<VehiclePlant>) -> Vec<String> {
-    let mut out: Vec<String> = sim
-        .plant()
-        .vehicle()
-        .params()
-        .warnings()
-        .iter()
-        .map(ToString::to_string)
-        .collect();
-    out.extend(sim.warnings().iter().map(ToString::to_string));
-    out
+    bondsim_drive::vehicle_plant::vehicle_run_warnings(sim)
 }
 
 /// Writes `summary.md` and `summary.json` for `rows` (steady-state window
