@@ -33,6 +33,21 @@ impl Tmp {
     }
 }
 
+/// A sweep file of two 0.02 s runs over `initial.speed` = `speeds`, with
+/// its scenario, in `tmp`.
+fn small_sweep(tmp: &Tmp, speeds: &str) -> String {
+    let sc = tmp.file(
+        "s.toml",
+        "[sim]\nduration = 0.02\n[initial]\nspeed = 10\n[output]\ninterval = 0.01\n",
+    );
+    tmp.file(
+        "sweep.toml",
+        &format!(
+            "[sweep]\nscenario = \"{sc}\"\nmetrics = [\"final_speed\"]\n[[sweep.axis]]\nkey = \"initial.speed\"\nvalues = {speeds}\n"
+        ),
+    )
+}
+
 impl Drop for Tmp {
     fn drop(&mut self) {
         let _ = std::fs::remove_dir_all(&self.0);
@@ -227,16 +242,7 @@ fn a_huge_line_in_an_error_is_cut_short() {
 #[test]
 fn resume_and_merge_refuse_special_and_huge_folder_files() {
     let tmp = Tmp::new("folder-files");
-    let sc = tmp.file(
-        "s.toml",
-        "[sim]\nduration = 0.02\n[initial]\nspeed = 10\n[output]\ninterval = 0.01\n",
-    );
-    let sweep = tmp.file(
-        "sweep.toml",
-        &format!(
-            "[sweep]\nscenario = \"{sc}\"\nmetrics = [\"final_speed\"]\n[[sweep.axis]]\nkey = \"initial.speed\"\nvalues = [10.0, 11.0]\n"
-        ),
-    );
+    let sweep = small_sweep(&tmp, "[10.0, 11.0]");
     let run = |args: &[&str]| {
         Command::new("sh")
             .arg("-c")
@@ -303,16 +309,7 @@ fn resume_and_merge_refuse_special_and_huge_folder_files() {
 #[test]
 fn a_sweep_records_each_runs_warnings() {
     let tmp = Tmp::new("sweep-warnings");
-    let sc = tmp.file(
-        "s.toml",
-        "[sim]\nduration = 0.02\n[initial]\nspeed = 10\n[output]\ninterval = 0.01\n",
-    );
-    let sweep = tmp.file(
-        "sweep.toml",
-        &format!(
-            "[sweep]\nscenario = \"{sc}\"\nmetrics = [\"final_speed\"]\n[[sweep.axis]]\nkey = \"initial.speed\"\nvalues = [10.0, 100.0]\n"
-        ),
-    );
+    let sweep = small_sweep(&tmp, "[10.0, 100.0]");
     let out = tmp.arg("out");
     let o = bondsim(&["sweep", &sweep, "--out", &out, "--no-figures"]);
     assert!(o.status.success(), "{}", stderr(&o));

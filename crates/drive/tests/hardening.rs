@@ -232,16 +232,7 @@ fn vehicle_run(text: &str) -> Result<Vec<String>, String> {
     let mut sim =
         bondsim_drive::vehicle_plant::simulation_from_scenario(&sc).map_err(|e| e.to_string())?;
     sim.run(|_| {}).map_err(|e| e.to_string())?;
-    let mut w: Vec<String> = sim
-        .plant()
-        .vehicle()
-        .params()
-        .warnings()
-        .iter()
-        .map(ToString::to_string)
-        .collect();
-    w.extend(sim.warnings().iter().map(ToString::to_string));
-    Ok(w)
+    Ok(bondsim_drive::vehicle_plant::vehicle_run_warnings(&sim))
 }
 
 /// Before: `step = 0.5` with RK4 ended with u = -4.8e289 m/s in the trace

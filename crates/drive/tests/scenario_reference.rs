@@ -41,36 +41,43 @@ fn accepted(table: &str) -> Option<Vec<String>> {
     Some(keys)
 }
 
-#[test]
-fn every_key_the_parser_accepts_is_documented() {
-    let doc = doc();
-    let mut missing = BTreeSet::new();
+/// Every dotted key the parser accepts, found by asking it table by table
+/// (a sensor's keys under `sensors.yaw_rate`).
+fn parser_keys() -> BTreeSet<String> {
     let mut queue = vec![String::new(), "sensors.yaw_rate".to_string()];
     let mut seen = BTreeSet::new();
-    let mut count = 0;
+    let mut keys = BTreeSet::new();
     while let Some(table) = queue.pop() {
         if !seen.insert(table.clone()) {
             continue;
         }
-        let Some(keys) = accepted(&table) else {
+        let Some(found) = accepted(&table) else {
             continue;
         };
-        for k in keys {
+        for k in found {
             let path = if table.is_empty() {
-                k.clone()
+                k
             } else {
                 format!("{table}.{k}")
             };
-            // Sensors are per output: documented as `sensors.<output>.<key>`.
-            let documented = path.replace("sensors.yaw_rate", "sensors.<output>");
-            count += 1;
-            if !doc.contains(&format!("`{documented}`")) {
-                missing.insert(documented);
-            }
+            keys.insert(path.clone());
             queue.push(path);
         }
     }
-    assert!(count > 50, "only {count} keys found");
+    keys
+}
+
+#[test]
+fn every_key_the_parser_accepts_is_documented() {
+    let doc = doc();
+    let keys = parser_keys();
+    // Sensors are per output: documented as `sensors.<output>.<key>`.
+    let missing: BTreeSet<String> = keys
+        .iter()
+        .map(|k| k.replace("sensors.yaw_rate", "sensors.<output>"))
+        .filter(|k| !doc.contains(&format!("`{k}`")))
+        .collect();
+    assert!(keys.len() > 50, "only {} keys found", keys.len());
     assert!(
         missing.is_empty(),
         "not in docs/scenario-format.md: {missing:?}"
@@ -168,26 +175,7 @@ fn every_numeric_key_the_parser_accepts_has_a_range() {
         ("output", "a table"),
         ("output.columns", "names"),
     ];
-    let mut queue = vec![String::new(), "sensors.yaw_rate".to_string()];
-    let mut seen = BTreeSet::new();
-    let mut keys = BTreeSet::new();
-    while let Some(table) = queue.pop() {
-        if !seen.insert(table.clone()) {
-            continue;
-        }
-        let Some(found) = accepted(&table) else {
-            continue;
-        };
-        for k in found {
-            let path = if table.is_empty() {
-                k
-            } else {
-                format!("{table}.{k}")
-            };
-            keys.insert(path.clone());
-            queue.push(path);
-        }
-    }
+    let mut keys = parser_keys();
     keys.insert("sensors".into());
     keys.insert("sensors.yaw_rate".into());
     let mut unranged = Vec::new();
