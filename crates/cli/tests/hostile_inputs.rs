@@ -329,3 +329,101 @@ fn a_sweep_records_each_runs_warnings() {
         "{md}"
     );
 }
+
+/// Run files and tables for `simulate`, and the path and steering tables
+/// of scenarios, fed what an outsider writes (issue 11, part 5). Before:
+/// `output.interval = 1e-300` was reported as `duration` = 10 and a tiny
+/// `tick` as `duration` = 1; `columns = ["t", "C.q"]` failed on
+/// `output.plot`, a key the file did not write; `["t", "t"]` gave a trace
+/// with two `t` columns; a table naming its column twice used the first
+/// silently; a path or steering file without its header line lost its
+/// first row silently.
+#[test]
+fn run_files_tables_and_paths_from_an_outsider() {
+    let tmp = Tmp::new("outsider");
+    let rlc = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../examples/rlc.toml")
+        .display()
+        .to_string();
+    let qc = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../examples/quarter_car.toml")
+        .display()
+        .to_string();
+    let simulate = |model: &str, run: &str| {
+        let run = tmp.file("r.toml", run);
+        bondsim(&[
+            "simulate",
+            model,
+            "--run",
+            &run,
+            "--out",
+            &tmp.arg("o"),
+            "--force",
+        ])
+    };
+    for (run, key, not) in [
+        (
+            "[output]\ninterval = 1e-300\n",
+            "`output.interval`",
+            "`duration`",
+        ),
+        (
+            "[sim]\nduration = 1\ntick = 1e-300\n",
+            "`sim.tick`",
+            "`duration`",
+        ),
+        ("[sim]\nduration = 1e300\n", "`sim.duration`", "`output"),
+        (
+            "[sim]\nduration = 1\nintegrator = \"rk4\"\nstep = 1e-300\n",
+            "`sim.step`",
+            "`duration`",
+        ),
+    ] {
+        let o = simulate(&rlc, run);
+        let e = stderr(&o);
+        assert_eq!(o.status.code(), Some(1), "{run}: {e}");
+        assert!(e.contains(key) && !e.contains(not), "{run}: {e}");
+    }
+    for columns in [r#"["t", "C.q"]"#, r#"["t", "t", "C.q", "C.q"]"#] {
+        let o = simulate(
+            &rlc,
+            &format!("[sim]\nduration = 0.1\n[output]\ncolumns = {columns}\n"),
+        );
+        assert!(o.status.success(), "{columns}: {}", stderr(&o));
+        let trace = std::fs::read_to_string(tmp.0.join("o/trace.csv")).unwrap();
+        assert!(trace.starts_with("t,C.q\n"), "{columns}: {trace}");
+    }
+    tmp.file("twice.csv", "t,road_velocity,road_velocity\n0,0,1\n1,0,1\n");
+    let o = simulate(
+        &qc,
+        "[sim]\nduration = 0.1\n[inputs]\nroad_velocity = { kind = \"table\", file = \"twice.csv\", column = \"road_velocity\" }\n",
+    );
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{e}");
+    assert!(
+        e.contains("twice.csv: column `road_velocity` appears 2 times in the header"),
+        "{e}"
+    );
+    // Tables of a scenario without their header line.
+    tmp.file("path.csv", "0,0\n50,0\n100,3\n");
+    tmp.file("steer.csv", "0,0\n1,30\n");
+    for (table, key) in [
+        ("[driver.path]\nfile = \"path.csv\"\n", "driver.path.file"),
+        (
+            "[driver.steer]\nkind = \"table\"\nfile = \"steer.csv\"\n",
+            "driver.steer.file",
+        ),
+    ] {
+        let sc = tmp.file(
+            "s.toml",
+            &format!("[sim]\nduration = 0.1\n[initial]\nspeed = 10\n{table}"),
+        );
+        let o = bondsim(&["run", &sc, "--out", &tmp.arg("so"), "--force"]);
+        let e = stderr(&o);
+        assert_eq!(o.status.code(), Some(1), "{e}");
+        assert!(
+            e.contains(&format!("`{key}`")) && e.contains("line 1") && e.contains("header"),
+            "{e}"
+        );
+    }
+}

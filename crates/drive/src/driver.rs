@@ -94,9 +94,25 @@ pub enum TableError {
 /// use bondsim_drive::driver::csv_pairs;
 /// assert_eq!(csv_pairs("t,a\n0,0\n# c\n1, 30\n").unwrap(), [(0.0, 0.0), (1.0, 30.0)]);
 /// assert_eq!(csv_pairs("t,a\n0,0\n1;30\n").unwrap_err(), (3, "1;30".to_string()));
+/// // No header: refused, not the first row dropped.
+/// assert_eq!(csv_pairs("0,0\n1,30\n").unwrap_err().0, 1);
 /// ```
 pub fn csv_pairs(text: &str) -> Result<Vec<(f64, f64)>, (usize, String)> {
     let mut rows = Vec::new();
+    // A first line of two numbers is data, not the header: before, it was
+    // skipped as the header and the table silently lost its first row.
+    if let Some(first) = text.lines().next() {
+        let f: Vec<&str> = first.split(',').map(str::trim).collect();
+        if f.len() == 2 && f.iter().all(|v| v.parse::<f64>().is_ok()) {
+            return Err((
+                1,
+                format!(
+                    "{} (two numbers: the first line must be the header, e.g. `time_s,angle_deg` or `x_m,y_m`)",
+                    bondsim_engine::source::short(first.trim())
+                ),
+            ));
+        }
+    }
     for (k, line) in text.lines().enumerate().skip(1) {
         let line = line.trim();
         if line.is_empty() || line.starts_with('#') {
@@ -295,7 +311,8 @@ impl SteerProfile {
             }
             if k == 0 && (t < 0.0 || a != 0.0) {
                 return Err(bad(format!(
-                    "the first row must be at t >= 0 with angle 0, found ({t}, {a})"
+                    "the first row must be at t >= 0 with angle 0, found ({t} s, {a} rad = {} deg)",
+                    a.to_degrees()
                 )));
             }
             if k > 0 && t <= rows[k - 1].0 {

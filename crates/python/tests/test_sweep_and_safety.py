@@ -39,10 +39,10 @@ def _while_ticking(fn):
 
 def _same_cell(cell, value):
     """A results.csv cell against a value of bondsim.sweep's table."""
-    if cell == "":
-        return isinstance(value, float) and math.isnan(value)
     if isinstance(value, str):
         return cell == value
+    if cell == "":
+        return isinstance(value, float) and math.isnan(value)
     if isinstance(value, (bool, np.bool_)):
         return cell == ("true" if value else "false")
     # Rust writes the shortest round-trip form: parsing it gives the bits.

@@ -352,10 +352,17 @@ impl RunSpec {
                 .insert(name.clone(), s.clone())
                 .map_err(|e| invalid(e.key, e.expected.to_string(), e.found))?;
         }
-        let columns = self
+        // A name given twice is one column (as in scenario files).
+        let mut columns: Vec<String> = Vec::new();
+        for c in self
             .columns
             .clone()
-            .unwrap_or_else(|| Self::default_columns(&model));
+            .unwrap_or_else(|| Self::default_columns(&model))
+        {
+            if !columns.contains(&c) {
+                columns.push(c);
+            }
+        }
         let config = SimConfig {
             duration: self.duration,
             tick: self.tick.unwrap_or(self.interval),
@@ -366,6 +373,28 @@ impl RunSpec {
             },
             seed: self.seed,
         };
+        // The size limits, named by the file's keys: a plausible duration
+        // with too many ticks is a tick too small (which defaults to the
+        // output interval); before, `output.interval = 1e-300` was reported
+        // as `duration` = 10.
+        crate::runner::check_size(&config, 0).map_err(|e| {
+            let key = match e.key.as_str() {
+                "duration" if self.duration <= 1e5 => {
+                    let (key, value) = match self.tick {
+                        Some(t) => ("sim.tick", t),
+                        None => ("output.interval", self.interval),
+                    };
+                    return invalid(
+                        key.to_string(),
+                        "a control tick of at least sim.duration / 1e8 (the tick defaults to output.interval)".to_string(),
+                        crate::error::short_number(value.to_string()),
+                    );
+                }
+                k if k.starts_with("output") => k.to_string(),
+                k => format!("sim.{k}"),
+            };
+            invalid(key, e.expected.to_string(), e.found)
+        })?;
         let feeds: Vec<Box<dyn Feed>> = if sources.is_empty() {
             Vec::new()
         } else {

@@ -40,6 +40,21 @@ pub enum TableError {
         /// What is wrong.
         message: String,
     },
+    /// A column asked for is named twice in the header: which one is meant
+    /// is not clear (before, the first was taken silently).
+    #[error(
+        "{file}: column `{column}` appears {count} times in the header (at {positions}); rename the others"
+    )]
+    DuplicateColumn {
+        /// The file.
+        file: String,
+        /// The name.
+        column: String,
+        /// How often it appears.
+        count: usize,
+        /// Its 1-based positions, comma separated.
+        positions: String,
+    },
     /// No data rows.
     #[error("{file}: no data rows (expected a header line and at least one row)")]
     Empty {
@@ -146,9 +161,21 @@ impl Table {
             .map(str::to_string)
             .collect();
         let find = |name: &str| {
-            header
-                .iter()
-                .position(|h| h == name)
+            let at: Vec<usize> = (0..header.len()).filter(|&i| header[i] == name).collect();
+            if at.len() > 1 {
+                return Err(TableError::DuplicateColumn {
+                    file: file.to_string(),
+                    column: name.to_string(),
+                    count: at.len(),
+                    positions: at
+                        .iter()
+                        .map(|i| (i + 1).to_string())
+                        .collect::<Vec<_>>()
+                        .join(", "),
+                });
+            }
+            at.first()
+                .copied()
                 .ok_or_else(|| TableError::MissingColumn {
                     file: file.to_string(),
                     column: name.to_string(),
@@ -290,6 +317,19 @@ mod tests {
         assert!(matches!(e, TableError::Empty { .. }), "{e}");
         let e = Table::from_csv_file(Path::new("/nonexistent/t.csv"), None, "x").unwrap_err();
         assert!(e.to_string().contains("/nonexistent/t.csv"), "{e}");
+    }
+
+    #[test]
+    fn a_column_named_twice_is_an_error() {
+        let e = Table::from_csv_str("t,x,x\n0,1,2\n1,1,2\n", "d.csv", None, "x").unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "d.csv: column `x` appears 2 times in the header (at 2, 3); rename the others"
+        );
+        let e = Table::from_csv_str("t,t,x\n0,1,2\n1,2,2\n", "d.csv", Some("t"), "x").unwrap_err();
+        assert!(e.to_string().contains("column `t` appears 2 times"), "{e}");
+        // An unused duplicate does not matter.
+        assert!(Table::from_csv_str("t,y,y,x\n0,1,2,3\n", "d.csv", None, "x").is_ok());
     }
 
     #[test]

@@ -183,10 +183,24 @@ pub fn run(args: SimulateArgs, out: &mut dyn Write) -> Result<(), CliError> {
     let mut sim = spec
         .simulation(model.clone())
         .map_err(|e| CliError::from(SimulateError::from(e)))?;
-    let plot_names: Vec<String> = spec
-        .plot
-        .clone()
-        .unwrap_or_else(|| model.outputs().iter().map(|s| s.name.clone()).collect());
+    // Default: the outputs the trace has (with `output.columns` written,
+    // those of its columns; every column but `t` if it has no output).
+    // Before, `columns = ["t", "C.q"]` failed on `output.plot`, a key the
+    // file did not write.
+    let plot_names: Vec<String> = spec.plot.clone().unwrap_or_else(|| {
+        let cols = sim.column_names();
+        let outputs: Vec<String> = model
+            .outputs()
+            .iter()
+            .map(|s| s.name.clone())
+            .filter(|n| cols.contains(n))
+            .collect();
+        if outputs.is_empty() {
+            cols.iter().filter(|c| *c != "t").cloned().collect()
+        } else {
+            outputs
+        }
+    });
     for name in &plot_names {
         if !sim.column_names().contains(name) {
             return Err(SimulateError::PlotSignal {
