@@ -1201,7 +1201,7 @@ impl Scenario {
                     "one of {}{hint}",
                     CourseKind::NAMES.map(|n| format!("`{n}`")).join(", ")
                 ),
-                format!("`{}`", short(name)),
+                format!("`{}`", bondsim_engine::source::short(name)),
             )
         })?;
         let width = match ps.vehicle_width {

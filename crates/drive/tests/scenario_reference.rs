@@ -193,12 +193,9 @@ fn every_numeric_key_the_parser_accepts_has_a_range() {
         unranged.is_empty(),
         "keys with neither a range nor a reason for none: {unranged:?}"
     );
-    // No stale entry (driver.path.course may not exist yet).
+    // No stale entry.
     for (n, _) in NONE {
-        assert!(
-            keys.contains(*n) || *n == "driver.path.course",
-            "`{n}` is not a key"
-        );
+        assert!(keys.contains(*n), "`{n}` is not a key");
     }
     assert!(ranged >= 70, "{ranged} ranged keys of {}", keys.len());
     eprintln!("{ranged} of {} keys ranged", keys.len());
