@@ -797,6 +797,7 @@ impl Scenario {
                 ("brake_from", Some(sp.brake_from)),
                 ("brake_front_share", Some(sp.brake_front_share)),
                 ("stick_speed", Some(sp.stick_speed)),
+                ("brake_current", Some(sp.brake_current)),
             ] {
                 if let Some(x) = x {
                     push(&format!("driver.speed.{k}"), x);

@@ -286,6 +286,13 @@ pub const RANGES: &[KeyRange] = &[
         10.0,
         "below, the friction law is stiff (tiny steps); above (3 m/s at the wheel), the brake fades long before standstill",
     ),
+    r(
+        "driver.speed.brake_current",
+        "A",
+        0.0,
+        50.0,
+        "the electric brakes' motor currents (25 A locks the wheels; the brake controller's default limit is 30 A)",
+    ),
     sym(
         "driver.speed.wheel_torque",
         "N m",
