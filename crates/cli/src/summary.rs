@@ -120,9 +120,19 @@ impl Summary {
         let mut c: [String; 8] = Default::default();
         c[0] = self.case.clone();
         for (k, (v, (_, d))) in self.values().iter().zip(METRICS).enumerate() {
-            c[k + 1] = v.map_or_else(|| "n/a".to_string(), |x| format!("{x:.d$}"));
+            c[k + 1] = v.map_or_else(|| "n/a".to_string(), |x| fixed(x, d));
         }
         c
+    }
+}
+
+/// `x` with `d` decimals, without the minus sign of a value that rounds
+/// to zero (a car at rest rocking at -0.3 mm/s shows "0.00", not "-0.00").
+fn fixed(x: f64, d: usize) -> String {
+    let s = format!("{x:.d$}");
+    match s.strip_prefix('-') {
+        Some(rest) if rest.bytes().all(|b| b == b'0' || b == b'.') => rest.to_string(),
+        _ => s,
     }
 }
 
@@ -238,6 +248,16 @@ mod tests {
 
     fn close(a: Option<f64>, b: f64) -> bool {
         a.is_some_and(|a| (a - b).abs() < 1e-12)
+    }
+
+    #[test]
+    fn values_that_round_to_zero_have_no_minus_sign() {
+        assert_eq!(fixed(-0.0003, 2), "0.00");
+        assert_eq!(fixed(-0.0, 3), "0.000");
+        assert_eq!(fixed(-0.004, 2), "0.00");
+        assert_eq!(fixed(-0.005_1, 2), "-0.01");
+        assert_eq!(fixed(-12.5, 1), "-12.5");
+        assert_eq!(fixed(0.25, 2), "0.25");
     }
 
     #[test]
