@@ -512,27 +512,7 @@ fn aux(v: &Val<'_>) -> Option<Spanned<AuxSpec>> {
 
 fn element(v: &Val<'_>) -> Option<Spanned<Box<ElementSpec>>> {
     let mut kind = None;
-    let mut e = ElementSpec {
-        kind: Spanned::new(0..0, String::new()),
-        _description: None,
-        law: None,
-        unit: None,
-        value: None,
-        modulus: None,
-        signal: None,
-        modulation: None,
-        k: None,
-        k3: None,
-        compliance: None,
-        m: None,
-        r: None,
-        c: None,
-        force: None,
-        mu: None,
-        v0: None,
-        bond: None,
-        output: None,
-    };
+    let mut e = ElementSpec::blank();
     for (key, x) in v.table()? {
         match *key {
             "kind" => kind = Some(spanned_string(x)?),

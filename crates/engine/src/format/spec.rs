@@ -183,6 +183,34 @@ pub(crate) struct ElementSpec {
 }
 
 impl ElementSpec {
+    /// An element with no keys yet (an empty `kind` at span 0..0), for the
+    /// fast readers (`walk.rs`, `scan.rs`) to fill key by key.
+    pub(crate) fn blank() -> Self {
+        Self {
+            kind: Spanned::new(0..0, String::new()),
+            _description: None,
+            law: None,
+            unit: None,
+            value: None,
+            modulus: None,
+            signal: None,
+            modulation: None,
+            k: None,
+            k3: None,
+            compliance: None,
+            m: None,
+            r: None,
+            c: None,
+            force: None,
+            mu: None,
+            v0: None,
+            bond: None,
+            output: None,
+        }
+    }
+}
+
+impl ElementSpec {
     /// The keys present besides `kind` and `description`, with their spans.
     pub(crate) fn present(&self) -> Vec<(&'static str, Range<usize>)> {
         let mut v = Vec::new();

@@ -142,27 +142,7 @@ fn aux(v: &Value<'_>) -> Option<Spanned<AuxSpec>> {
 
 fn element(v: &Value<'_>) -> Option<Spanned<Box<ElementSpec>>> {
     let mut kind = None;
-    let mut e = ElementSpec {
-        kind: Spanned::new(0..0, String::new()),
-        _description: None,
-        law: None,
-        unit: None,
-        value: None,
-        modulus: None,
-        signal: None,
-        modulation: None,
-        k: None,
-        k3: None,
-        compliance: None,
-        m: None,
-        r: None,
-        c: None,
-        force: None,
-        mu: None,
-        v0: None,
-        bond: None,
-        output: None,
-    };
+    let mut e = ElementSpec::blank();
     for (key, x) in table(v)? {
         match key.get_ref().as_ref() {
             "kind" => kind = Some(spanned_string(x)?),
