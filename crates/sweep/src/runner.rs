@@ -107,8 +107,11 @@ pub struct Sweep {
     pub base: Base,
     /// The run table.
     pub plan: Plan,
-    vehicle: OnceLock<Result<Vehicle, String>>,
+    vehicle: VehicleSlot,
 }
+
+/// A base vehicle, compiled on first use (or the reason it cannot be).
+type VehicleSlot = OnceLock<Result<Vehicle, String>>;
 
 /// One run, checked and ready.
 #[derive(Debug, Clone)]
@@ -468,8 +471,14 @@ impl Sweep {
         prepared.into_iter().collect()
     }
 
-    fn base_vehicle(&self, base: &BaseScenario) -> Result<Vehicle, String> {
-        self.vehicle
+    /// The base scenario's vehicle, compiled once into `slot` (a worker's
+    /// own, see [`Sweep::execute`]) or into the sweep's shared one.
+    fn base_vehicle(
+        &self,
+        base: &BaseScenario,
+        slot: Option<&VehicleSlot>,
+    ) -> Result<Vehicle, String> {
+        slot.unwrap_or(&self.vehicle)
             .get_or_init(|| Vehicle::new(base.params.clone()).map_err(|e| e.to_string()))
             .clone()
     }
@@ -479,13 +488,14 @@ impl Sweep {
         base: &BaseScenario,
         sc: &Scenario,
         params: &Option<VehicleParams>,
+        slot: Option<&VehicleSlot>,
     ) -> Result<Simulation<VehiclePlant>, String> {
         if sc.road.rms_cg_acceleration.is_some() {
             // The road level is calibrated against this run's vehicle.
             return simulation_from_scenario(sc).map_err(|e| e.to_string());
         }
         let vehicle = match params {
-            None => self.base_vehicle(base)?,
+            None => self.base_vehicle(base, slot)?,
             Some(params) => Vehicle::new(params.clone()).map_err(|e| e.to_string())?,
         };
         let plant = VehiclePlant::new(vehicle);
@@ -501,10 +511,22 @@ impl Sweep {
 
     /// Runs one prepared run; never panics (a panic becomes the status).
     pub fn run_one(&self, p: &PreparedRun, metrics: &dyn MetricSet, keep_trace: bool) -> RunRecord {
+        self.run_one_on(p, metrics, keep_trace, None)
+    }
+
+    /// [`Sweep::run_one`], with the base vehicle compiled into `slot`
+    /// (`None`: the sweep's shared one).
+    fn run_one_on(
+        &self,
+        p: &PreparedRun,
+        metrics: &dyn MetricSet,
+        keep_trace: bool,
+        slot: Option<&VehicleSlot>,
+    ) -> RunRecord {
         let outcome = std::panic::catch_unwind(AssertUnwindSafe(|| {
             let (values, trace, warnings) = match (&self.base, &p.input) {
                 (Base::Scenario(base), RunInput::Scenario { scenario, params }) => {
-                    let mut sim = self.simulation(base, scenario, params)?;
+                    let mut sim = self.simulation(base, scenario, params, slot)?;
                     let trace = sim.run(|_| {}).map_err(|e| e.to_string())?;
                     let values = metrics.evaluate(&self.spec.metrics, scenario, &trace);
                     (values, Some(trace), run_warnings(scenario, &sim))
@@ -582,12 +604,24 @@ impl Sweep {
             .num_threads(jobs)
             .build()
             .map_err(|e| SweepError::Threads(format!("cannot start {jobs} worker threads: {e}")))?;
+        // Each worker compiles the base vehicle for itself (about 2 ms, once)
+        // instead of all sharing one. With one shared vehicle, two workers
+        // used 1.15-1.25x the CPU time per run of one worker (two separate
+        // processes: 1.0-1.06x); with one vehicle per worker, 1.00x. The
+        // likely cause is false sharing: the shared model's laws and tapes,
+        // read at every stage by every worker, lie in the heap of the
+        // worker that compiled them, among buffers it writes at every
+        // stage. See docs/performance.md.
+        let slots: Vec<VehicleSlot> = (0..pool.current_num_threads())
+            .map(|_| OnceLock::new())
+            .collect();
         pool.install(|| {
             prepared.par_iter().with_max_len(1).for_each(|p| {
                 if stop.load(Ordering::Relaxed) {
                     return;
                 }
-                done(self.run_one(p, metrics, keep_traces));
+                let slot = rayon::current_thread_index().and_then(|i| slots.get(i));
+                done(self.run_one_on(p, metrics, keep_traces, slot));
             });
         });
         Ok(())
