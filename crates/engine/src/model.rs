@@ -400,7 +400,9 @@ impl Evaluator {
 
     /// Checks the lengths of the slices of one evaluation: `x` and the
     /// result must have `result_len` and the model's state count entries,
-    /// `u` one per input.
+    /// `u` one per input. Inlined into every evaluation: three compares
+    /// in the inner loop, the error built out of line.
+    #[inline]
     fn check(
         &self,
         x: &[f64],
@@ -410,17 +412,15 @@ impl Evaluator {
         let inner = &self.model.inner;
         let n = inner.eq.states.len();
         let m = inner.inputs.len();
-        for (what, expected, found) in [("x (states)", n, x.len()), ("u (inputs)", m, u.len()), out]
-        {
-            if expected != found {
-                return Err(ModelError::SliceLength {
-                    what,
-                    expected,
-                    found,
-                });
-            }
+        if x.len() == n && u.len() == m && out.1 == out.2 {
+            Ok(())
+        } else {
+            Err(slice_length_error([
+                ("x (states)", n, x.len()),
+                ("u (inputs)", m, u.len()),
+                out,
+            ]))
         }
-        Ok(())
     }
 
     /// x' = f(t, x, u), with the slice lengths checked: `x` and `dx` must
@@ -442,6 +442,7 @@ impl Evaluator {
     /// ev.try_derivatives(0.0, &[0.0], &[], &mut dx[..1]).unwrap();
     /// assert_eq!(dx[0], 1.0);
     /// ```
+    #[inline]
     pub fn try_derivatives(
         &mut self,
         t: f64,
@@ -457,6 +458,7 @@ impl Evaluator {
 
     /// y(t, x, u) with the slice lengths checked (`y` one entry per
     /// output), as [`try_derivatives`](Self::try_derivatives).
+    #[inline]
     pub fn try_outputs(
         &mut self,
         t: f64,
@@ -610,5 +612,21 @@ impl Evaluator {
         }
         out.stored_rate = rate;
         out
+    }
+}
+
+/// The error of the first of `checks` (what, expected, found) whose
+/// lengths differ ([`Evaluator`]'s slice check, out of the inner loop).
+#[cold]
+#[inline(never)]
+fn slice_length_error(checks: [(&'static str, usize, usize); 3]) -> ModelError {
+    let (what, expected, found) = checks
+        .into_iter()
+        .find(|&(_, e, f)| e != f)
+        .unwrap_or(checks[2]); // not reached: the caller found a difference
+    ModelError::SliceLength {
+        what,
+        expected,
+        found,
     }
 }

@@ -53,7 +53,10 @@ pub trait OdeSystem {
 /// A method that advances an [`OdeSystem`] over an interval.
 pub trait Integrator {
     /// Advances `x` from `t0` to exactly `t1` (`t1 >= t0`; `t1 == t0` is a
-    /// no-op). On error `x` holds the last accepted state.
+    /// no-op). On error `x` holds the last accepted state. `Ok` means every
+    /// entry of `x` is finite (given a finite `x` to start from): a state
+    /// that became NaN or infinite is [`IntegratorError::NonFinite`], so a
+    /// caller needs no scan of its own.
     fn integrate<S: OdeSystem + ?Sized>(
         &mut self,
         sys: &mut S,

@@ -58,31 +58,50 @@ impl Rk4 {
     }
 
     fn one_step<S: OdeSystem + ?Sized>(&mut self, sys: &mut S, t: f64, h: f64, x: &mut [f64]) {
-        // The stage combinations element by element, as zipped slices: no
-        // bounds check per element, so the compiler can use both lanes of
-        // an SSE register; each element's arithmetic is the same as
-        // `x[i] + (0.5 h) k[i]` written out, so the results are the same
-        // to the bit.
+        // Every buffer cut to the state's length once, so the loops below
+        // index without a bounds check and without working out the length
+        // of a zip of five slices; the compiler then uses both lanes of an
+        // SSE register. Each element's arithmetic is as written, so the
+        // results are the same to the bit as any other loop form.
+        let n = x.len();
+        let Self {
+            k1,
+            k2,
+            k3,
+            k4,
+            tmp,
+            stats,
+            ..
+        } = self;
+        let (k1, k2, k3, k4, tmp) = (
+            &mut k1[..n],
+            &mut k2[..n],
+            &mut k3[..n],
+            &mut k4[..n],
+            &mut tmp[..n],
+        );
+        #[inline(always)]
         fn stage(tmp: &mut [f64], x: &[f64], a: f64, k: &[f64]) {
-            for ((o, &xi), &ki) in tmp.iter_mut().zip(x).zip(k) {
-                *o = xi + a * ki;
+            let n = tmp.len();
+            let (x, k) = (&x[..n], &k[..n]);
+            for i in 0..n {
+                tmp[i] = x[i] + a * k[i];
             }
         }
         let half = 0.5 * h;
-        sys.rhs(t, x, &mut self.k1);
-        stage(&mut self.tmp, x, half, &self.k1);
-        sys.rhs(t + 0.5 * h, &self.tmp, &mut self.k2);
-        stage(&mut self.tmp, x, half, &self.k2);
-        sys.rhs(t + 0.5 * h, &self.tmp, &mut self.k3);
-        stage(&mut self.tmp, x, h, &self.k3);
-        sys.rhs(t + h, &self.tmp, &mut self.k4);
+        sys.rhs(t, x, k1);
+        stage(tmp, x, half, k1);
+        sys.rhs(t + 0.5 * h, tmp, k2);
+        stage(tmp, x, half, k2);
+        sys.rhs(t + 0.5 * h, tmp, k3);
+        stage(tmp, x, h, k3);
+        sys.rhs(t + h, tmp, k4);
         let sixth = h / 6.0;
-        let ks = self.k1.iter().zip(&self.k2).zip(&self.k3).zip(&self.k4);
-        for (xi, (((&k1, &k2), &k3), &k4)) in x.iter_mut().zip(ks) {
-            *xi += sixth * (k1 + 2.0 * (k2 + k3) + k4);
+        for i in 0..n {
+            x[i] += sixth * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
         }
-        self.stats.accepted += 1;
-        self.stats.rhs_evals += 4;
+        stats.accepted += 1;
+        stats.rhs_evals += 4;
     }
 }
 
@@ -107,12 +126,32 @@ impl Rk4 {
             (self.step, t + self.step)
         };
         self.one_step(sys, t, h, x);
-        if x.iter().all(|v| v.is_finite()) {
+        if all_finite(x) {
             Ok(t_next)
         } else {
             Err(IntegratorError::NonFinite { t: t_next })
         }
     }
+}
+
+/// Whether every entry of `x` is finite, without a branch per entry:
+/// `v * 0.0` is NaN exactly for an infinite or NaN `v` (else a zero), and
+/// a NaN survives any sum. Four independent sums let the loop use both
+/// lanes of an SSE register twice over.
+#[inline]
+fn all_finite(x: &[f64]) -> bool {
+    let mut acc = [0.0f64; 4];
+    let mut chunks = x.chunks_exact(4);
+    for c in &mut chunks {
+        for (a, &v) in acc.iter_mut().zip(c) {
+            *a += v * 0.0;
+        }
+    }
+    let mut sum = (acc[0] + acc[1]) + (acc[2] + acc[3]);
+    for &v in chunks.remainder() {
+        sum += v * 0.0;
+    }
+    !sum.is_nan()
 }
 
 impl Integrator for Rk4 {
@@ -128,7 +167,10 @@ impl Integrator for Rk4 {
         if span <= 0.0 {
             return Ok(());
         }
-        let n = ((span / self.step) - 1e-9).ceil().max(1.0) as u64;
+        // ceil(r).max(1) without the libm call when one step covers the
+        // span (one step a tick, the usual case): ceil(r) <= 1 for r <= 1.
+        let r = (span / self.step) - 1e-9;
+        let n = if r <= 1.0 { 1 } else { r.ceil() as u64 };
         let nf = n as f64;
         let mut t = t0;
         for k in 1..=n {
@@ -142,7 +184,7 @@ impl Integrator for Rk4 {
             self.one_step(sys, t, t_next - t, x);
             t = t_next;
         }
-        if x.iter().all(|v| v.is_finite()) {
+        if all_finite(x) {
             Ok(())
         } else {
             Err(IntegratorError::NonFinite { t: t1 })
@@ -155,5 +197,74 @@ impl Integrator for Rk4 {
 
     fn reset(&mut self) {
         self.stats = IntegratorStats::default();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn all_finite_finds_any_non_finite_entry() {
+        for n in 0..11 {
+            let x: Vec<f64> = (0..n).map(|i| i as f64 * -1.5e300).collect();
+            assert!(all_finite(&x), "n {n}");
+            for i in 0..n {
+                for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+                    let mut y = x.clone();
+                    y[i] = bad;
+                    assert!(!all_finite(&y), "n {n}, {bad} at {i}");
+                }
+            }
+        }
+        assert!(all_finite(&[f64::MAX, f64::MIN, -0.0, 5e-324]));
+    }
+
+    /// A nonlinear system of 7 states (not a multiple of the loops' lane
+    /// counts): `x_i' = sin(t + x_{i+1}) - 0.3 x_i`.
+    struct Ring;
+    impl OdeSystem for Ring {
+        fn dim(&self) -> usize {
+            7
+        }
+        fn rhs(&mut self, t: f64, x: &[f64], dx: &mut [f64]) {
+            for i in 0..7 {
+                dx[i] = (t + x[(i + 1) % 7]).sin() - 0.3 * x[i];
+            }
+        }
+    }
+
+    #[test]
+    fn steps_are_the_textbook_formula_to_the_bit() {
+        let h = 0.013;
+        let mut rk4 = Rk4::new(7, h).unwrap();
+        let mut x = [0.1, -0.2, 0.3, 0.4, -0.5, 0.6, 0.7];
+        let mut r = x;
+        let mut t = 0.0;
+        for _ in 0..50 {
+            rk4.integrate(&mut Ring, t, t + h, &mut x).unwrap();
+            // The reference: the same arithmetic, one element at a time.
+            let f = |t: f64, x: &[f64; 7]| {
+                let mut d = [0.0; 7];
+                Ring.rhs(t, x, &mut d);
+                d
+            };
+            let hh = (t + h) - t;
+            let k1 = f(t, &r);
+            let k2 = f(
+                t + 0.5 * hh,
+                &std::array::from_fn(|i| r[i] + 0.5 * hh * k1[i]),
+            );
+            let k3 = f(
+                t + 0.5 * hh,
+                &std::array::from_fn(|i| r[i] + 0.5 * hh * k2[i]),
+            );
+            let k4 = f(t + hh, &std::array::from_fn(|i| r[i] + hh * k3[i]));
+            for i in 0..7 {
+                r[i] += hh / 6.0 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
+            }
+            t += h;
+            assert_eq!(x, r, "t {t}");
+        }
     }
 }

@@ -29,10 +29,14 @@ pub struct PlantSignals<'a> {
 /// The loop calls, in each run: [`Feed::reset`] once; then at every tick
 /// `t_k`: [`Feed::write_inputs`] at `(t_k, t_k)`, the plant outputs,
 /// [`Feed::observe`], [`Feed::write_signals`], the controllers,
-/// [`Feed::write_inputs`] again, and during the integration to `t_{k+1}`
-/// [`Feed::write_inputs`] at every stage time; finally
-/// [`Feed::advance`]`(t_k, t_{k+1})`. Every method except
-/// [`Feed::bind`] must not allocate.
+/// [`Feed::write_inputs`] again where a trace row is recorded, and during
+/// the integration to `t_{k+1}` [`Feed::write_inputs`] at every stage time
+/// (or [`Feed::write_mean_inputs`] before each step); finally
+/// [`Feed::advance`]`(t_k, t_{k+1})`. The inputs written must depend only
+/// on the arguments and on the feed's state (which only [`Feed::observe`],
+/// [`Feed::advance`] and [`Feed::reset`] change), so the loop may skip a
+/// call whose result nothing reads. Every method except [`Feed::bind`]
+/// must not allocate.
 pub trait Feed: Send {
     /// A short name for messages.
     fn name(&self) -> &str;

@@ -83,6 +83,7 @@ pub struct EpisodeCounter {
 
 impl EpisodeCounter {
     /// Records whether the condition holds at the tick `t`, `tick` long.
+    #[inline]
     pub fn record(&mut self, on: bool, t: f64, tick: f64) {
         if on {
             if !self.active {

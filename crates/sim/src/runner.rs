@@ -200,7 +200,10 @@ pub enum SimError {
         /// What the monitor found.
         violation: Box<Violation>,
     },
-    /// The plant state became NaN or infinite.
+    /// An initial state is NaN or infinite. (A state that becomes
+    /// non-finite during the run is the integrator's
+    /// [`IntegratorError::NonFinite`], in [`SimError::Integrator`]: every
+    /// integrator checks the state it returns.)
     #[error("plant state `{state}` became non-finite at t = {t} s")]
     NonFinite {
         /// Time \[s\].
@@ -260,6 +263,10 @@ pub struct Simulation<P: Plant> {
     y: Vec<f64>,
     /// Per plant input: `Some(i)` = command slot `i`; `None` = a feed's.
     commands_of: Vec<Option<usize>>,
+    /// `(plant input, command slot)` of every slot a controller claimed:
+    /// the only command-driven inputs that can be non-zero, so the only
+    /// ones written after the controllers run.
+    claimed: Vec<(usize, usize)>,
     feeds: Vec<Box<dyn Feed>>,
     /// Per feed: where its signals start among the measurements, and how many.
     feed_signals: Vec<(usize, usize)>,
@@ -469,6 +476,11 @@ impl<P: Plant> Simulation<P> {
                 every.push(n as u64);
             }
         }
+        let claimed: Vec<(usize, usize)> = commands_of
+            .iter()
+            .enumerate()
+            .filter_map(|(j, src)| src.filter(|&i| cmd.is_claimed(i)).map(|i| (j, i)))
+            .collect();
 
         // Trace columns.
         let column_names: Vec<String> = if config.output.columns.is_empty() {
@@ -535,6 +547,7 @@ impl<P: Plant> Simulation<P> {
             config,
             x0,
             commands_of,
+            claimed,
             feeds,
             feed_mean: vec![false; n_feeds],
             monitors: Vec::new(),
@@ -635,12 +648,24 @@ impl<P: Plant> Simulation<P> {
         for m in self.monitors.iter_mut() {
             m.reset();
         }
+        // Command-driven inputs hold the commands (zero now); feeds never
+        // write them, so from here on they change only when a controller
+        // updates.
+        for (v, src) in self.u.iter_mut().zip(&self.commands_of) {
+            if src.is_some() {
+                *v = 0.0;
+            }
+        }
         let rows = (self.n_ticks / self.out_every + 2) as usize;
         let mut trace = Trace::new(self.column_names.clone(), rows);
+        let fixed_step = (self.config.integrator.kind == IntegratorKind::Rk4)
+            .then_some(self.config.integrator.step);
+        let eps = 1e-9 * self.config.tick;
         for k in 0..=self.n_ticks {
             let t = self.tick_time(k);
-            // 1. Outputs, with the inputs as they stand at t.
-            self.assemble_inputs(t);
+            // 1. Outputs, with the inputs as they stand at t: the commands
+            // held since the last update, the feeds' inputs at t.
+            self.write_feed_inputs(t);
             self.plant.outputs(t, &self.x, &self.u, &mut self.y);
             for f in self.feeds.iter_mut() {
                 f.observe(t, &self.y);
@@ -665,15 +690,25 @@ impl<P: Plant> Simulation<P> {
                 }
             }
             // 3. Controllers (zero-order hold in between).
+            let mut updated = false;
             for (c, &n) in self.controllers.iter_mut().zip(&self.every) {
                 let due = if n == 0 { k == 0 } else { k % n == 0 };
                 if due {
                     c.update(t, &self.meas, &mut self.cmd);
+                    updated = true;
                 }
             }
-            self.assemble_inputs(t);
-            // 4. Trace.
+            if updated {
+                let cmd = self.cmd.values();
+                for &(j, i) in &self.claimed {
+                    self.u[j] = cmd[i];
+                }
+            }
+            // 4. Trace. Only a row reads the fed inputs at t after the feeds
+            // observed the outputs: the integration below writes them anew
+            // at every stage time (or their means, before each step).
             if k % self.out_every == 0 || k == self.n_ticks {
+                self.write_feed_inputs(t);
                 self.record(t, &mut trace);
                 progress(Progress {
                     t,
@@ -685,12 +720,9 @@ impl<P: Plant> Simulation<P> {
             }
             // 5. Integrate to the next tick, stopping at breakpoints.
             let t_next = self.tick_time(k + 1);
-            let eps = 1e-9 * self.config.tick;
             let mut ta = t;
             let bps = &self.breakpoints;
             let mut bi = 0;
-            let fixed_step = (self.config.integrator.kind == IntegratorKind::Rk4)
-                .then_some(self.config.integrator.step);
             loop {
                 while bi < bps.len() && bps[bi] <= ta + eps {
                     bi += 1;
@@ -738,6 +770,9 @@ impl<P: Plant> Simulation<P> {
                         piece: mid,
                         dim: self.x.len(),
                     };
+                    // Every integrator returns `Ok` only with a finite
+                    // state (a non-finite one is its `NonFinite` error), so
+                    // the state needs no scan of its own here.
                     self.integrator
                         .integrate(&mut sys, sa, sb, &mut self.x)
                         .map_err(|source| SimError::Integrator { t, source })?;
@@ -747,12 +782,6 @@ impl<P: Plant> Simulation<P> {
                     break;
                 }
             }
-            if let Some(j) = self.x.iter().position(|v| !v.is_finite()) {
-                return Err(SimError::NonFinite {
-                    t: t_next,
-                    state: self.plant.state_names()[j].clone(),
-                });
-            }
             for f in self.feeds.iter_mut() {
                 f.advance(t, t_next);
             }
@@ -760,15 +789,8 @@ impl<P: Plant> Simulation<P> {
         Ok(trace)
     }
 
-    /// Writes the plant input vector at the tick `t`: held commands, then
-    /// the feeds' inputs.
-    fn assemble_inputs(&mut self, t: f64) {
-        let cmd = self.cmd.values();
-        for (v, src) in self.u.iter_mut().zip(&self.commands_of) {
-            if let Some(i) = *src {
-                *v = cmd[i];
-            }
-        }
+    /// Writes the feeds' inputs at the tick `t` into the plant input vector.
+    fn write_feed_inputs(&mut self, t: f64) {
         for f in &self.feeds {
             f.write_inputs(t, t, &mut self.u);
         }

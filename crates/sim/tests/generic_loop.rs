@@ -301,3 +301,80 @@ fn wiring_errors_are_typed() {
     let sim = new_sim(vec![], vec![], &[]).unwrap();
     assert_eq!(sim.column_names(), ["t", "y1", "y2"]);
 }
+
+/// Drives `u1` with `1 + y1` as observed at the last tick: an input that
+/// changes when the feed observes the outputs, as the road's does.
+struct Observing {
+    seen: f64,
+    input: usize,
+}
+
+impl Feed for Observing {
+    fn name(&self) -> &str {
+        "observing"
+    }
+    fn bind(
+        &mut self,
+        plant: bondsim_sim::feed::PlantSignals<'_>,
+    ) -> Result<Vec<usize>, SetupError> {
+        self.input = plant.inputs.iter().position(|n| n == "u1").unwrap();
+        Ok(vec![self.input])
+    }
+    fn write_inputs(&self, _t: f64, _piece: f64, u: &mut [f64]) {
+        u[self.input] = 1.0 + self.seen;
+    }
+    fn observe(&mut self, _t: f64, y: &[f64]) {
+        self.seen = y[0];
+    }
+    fn reset(&mut self) {
+        self.seen = 0.0;
+    }
+}
+
+#[test]
+fn trace_rows_record_fed_inputs_as_written_after_the_feeds_observe() {
+    // Rows every 5 ticks: the loop writes the fed inputs for a row only,
+    // after the feed observed the outputs; the integration writes them
+    // at every stage. u1 = 1 + x1(t_k) over each tick, so
+    // x1(t_{k+1}) = x1(t_k) + h (1 + x1(t_k)) (to RK4's rounding), and the
+    // row at t_k holds
+    // u1 = 1 + x1(t_k) (the value the tick's integration uses).
+    let mut cfg = config(IntegratorKind::Rk4, &["t", "x1", "u1", "u2"]);
+    cfg.output.interval = 0.05;
+    let feeds: Vec<Box<dyn Feed>> = vec![Box::new(Observing {
+        seen: 0.0,
+        input: 0,
+    })];
+    let mut sim = Simulation::new(
+        Integrators::new(),
+        vec![0.0, 0.0],
+        cfg,
+        Vec::new(),
+        SensorSuite::new(),
+        feeds,
+    )
+    .unwrap();
+    let tr = sim.run(|_| {}).unwrap();
+    let (x1, u1, u2) = (
+        tr.column("x1").unwrap(),
+        tr.column("u1").unwrap(),
+        tr.column("u2").unwrap(),
+    );
+    assert_eq!(tr.len(), 41);
+    let mut x = 0.0f64;
+    for k in 0..=200usize {
+        if k % 5 == 0 {
+            let r = k / 5;
+            assert_eq!(x1[r], x, "x1 at tick {k}");
+            assert_eq!(u1[r], 1.0 + x, "u1 at tick {k}");
+            // Claimed by no controller: stays zero.
+            assert_eq!(u2[r], 0.0);
+        }
+        // RK4 with the constant derivative d over [t_k, t_{k+1}], as the
+        // integrator rounds it.
+        let tk = |k: usize| if k >= 200 { 2.0 } else { k as f64 * 0.01 };
+        let (h, d) = (tk(k + 1) - tk(k), 1.0 + x);
+        x += h / 6.0 * (d + 2.0 * (d + d) + d);
+    }
+    assert_eq!(sim.run(|_| {}).unwrap(), tr);
+}

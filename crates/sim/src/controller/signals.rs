@@ -176,4 +176,10 @@ impl Commands {
     pub(crate) fn zero(&mut self) {
         self.values.fill(0.0);
     }
+
+    /// Whether a controller claimed slot `i`: a [`CmdId`] comes only from
+    /// [`Commands::claim`], so no other slot ever leaves zero.
+    pub(crate) fn is_claimed(&self, i: usize) -> bool {
+        self.owners.get(i).is_some_and(|o| o.is_some())
+    }
 }
