@@ -188,7 +188,7 @@ impl Feed for DriverFeed {
 
     #[inline]
     fn write_inputs(&self, t: f64, piece: f64, u: &mut [f64]) {
-        let rate = self.profile.eval(t, piece).1;
+        let rate = self.profile.rate_in_piece(t, piece);
         u[self.rate_in] = if self.follower.is_some() {
             rate + self.held_rate
         } else {

@@ -439,6 +439,36 @@ impl SteerProfile {
         self.eval(t, t).1
     }
 
+    /// The rate alone, `eval(t, piece_time).1` to the bit: inlined for the
+    /// profiles whose rate is constant on each piece (none, ramp), since
+    /// the loop asks for it at every stage of the integrator.
+    ///
+    /// ```
+    /// use bondsim_drive::driver::SteerProfile;
+    /// let p = SteerProfile::ramp(0.8, 0.5, 1.0).unwrap();
+    /// for (t, piece) in [(0.5, 0.5005), (1.5, 1.4995), (1.5, 1.5005), (0.2, 0.2)] {
+    ///     assert_eq!(p.rate_in_piece(t, piece), p.eval(t, piece).1);
+    /// }
+    /// ```
+    #[inline]
+    pub fn rate_in_piece(&self, t: f64, piece_time: f64) -> f64 {
+        match self.kind {
+            Kind::None => 0.0,
+            Kind::Ramp {
+                amplitude,
+                start,
+                duration,
+            } => {
+                if piece_time >= start && piece_time < start + duration {
+                    amplitude / duration
+                } else {
+                    0.0
+                }
+            }
+            _ => self.eval(t, piece_time).1,
+        }
+    }
+
     /// Angle and rate at `t`, using the formula of the piece that contains
     /// `piece_time`. The runner passes the midpoint of the interval it
     /// integrates, so the end points of an interval that ends on a
