@@ -278,9 +278,15 @@ impl OutputDir {
         description: &str,
         bytes: &[u8],
     ) -> Result<(), OutputError> {
-        Self::check_name(name)?;
-        std::fs::write(self.path(name), bytes).map_err(|e| self.write_error(name, &e))?;
+        self.write_unrecorded(name, bytes)?;
         self.record(name, description)
+    }
+
+    /// Writes `bytes` as `name` without recording it (so from any thread,
+    /// through a shared reference); call [`OutputDir::record`] afterwards.
+    pub fn write_unrecorded(&self, name: &str, bytes: &[u8]) -> Result<(), OutputError> {
+        Self::check_name(name)?;
+        std::fs::write(self.path(name), bytes).map_err(|e| self.write_error(name, &e))
     }
 
     /// Writes `name` through `fill`, buffered; `fill`'s error is reported
@@ -291,6 +297,18 @@ impl OutputDir {
         description: &str,
         fill: impl FnOnce(&mut BufWriter<File>) -> Result<(), E>,
     ) -> Result<(), OutputError> {
+        self.create_unrecorded(name, fill)?;
+        self.record(name, description)
+    }
+
+    /// [`OutputDir::create`] without recording the file (so from any
+    /// thread, through a shared reference); call [`OutputDir::record`]
+    /// afterwards.
+    pub fn create_unrecorded<E: std::fmt::Display>(
+        &self,
+        name: &str,
+        fill: impl FnOnce(&mut BufWriter<File>) -> Result<(), E>,
+    ) -> Result<(), OutputError> {
         Self::check_name(name)?;
         let file = File::create(self.path(name)).map_err(|e| self.write_error(name, &e))?;
         let mut w = BufWriter::new(file);
@@ -298,8 +316,7 @@ impl OutputDir {
             path: self.target.join(name).display().to_string(),
             message: e.to_string(),
         })?;
-        w.flush().map_err(|e| self.write_error(name, &e))?;
-        self.record(name, description)
+        w.flush().map_err(|e| self.write_error(name, &e))
     }
 
     /// The names written so far, in order.

@@ -17,10 +17,11 @@
 //!   text), anything else PNG.
 
 use std::path::Path;
-use std::sync::OnceLock;
+use std::sync::{Mutex, OnceLock};
 
 use ab_glyph::{Font, FontRef, ScaleFont};
 use plotters::coord::Shift;
+use plotters::element::{Drawable, PointCollection};
 use plotters::prelude::*;
 use plotters_backend::{
     BackendColor, BackendCoord, BackendTextStyle, DrawingErrorKind, text_anchor,
@@ -244,17 +245,19 @@ pub fn draw_stacked(path: &Path, charts: &[Chart]) -> Result<(), PlotError> {
         text.into_bytes()
     } else {
         let font = glyph_font().map_err(fail)?;
-        let mut pixels = vec![0u8; size.0 as usize * size.1 as usize * 3];
-        {
-            let backend = GlyphBackend {
-                inner: BitMapBackend::with_buffer(&mut pixels, size),
-                font,
-            };
+        let mut buffer = PixelBuffer::take(size);
+        let drawn = (|| {
+            let backend =
+                GlyphBackend::new(BitMapBackend::with_buffer(buffer.pixels(), size), font);
             let root = backend.into_drawing_area();
-            paint(&root, charts).map_err(fail)?;
-            root.present().map_err(|e| fail(e.to_string()))?;
-        }
-        encode_png(&pixels, size).map_err(fail)?
+            // `paint` fills the whole image white first, so what an earlier
+            // figure left in the pooled buffer is painted over.
+            paint(&root, charts)?;
+            root.present().map_err(|e| e.to_string())
+        })();
+        let bytes = drawn.and_then(|()| encode_png(buffer.pixels(), size));
+        buffer.give_back();
+        bytes.map_err(fail)?
     };
     std::fs::write(path, bytes).map_err(|e| fail(format!("cannot write: {e}")))
 }
@@ -273,19 +276,97 @@ where
     };
     register_font().map_err(fail)?;
     let font = glyph_font().map_err(fail)?;
-    let mut pixels = vec![0u8; size.0 as usize * size.1 as usize * 3];
-    {
-        let backend = GlyphBackend {
-            inner: BitMapBackend::with_buffer(&mut pixels, size),
-            font,
-        };
+    let mut buffer = PixelBuffer::take(size);
+    let drawn = (|| {
+        let backend = GlyphBackend::new(BitMapBackend::with_buffer(buffer.pixels(), size), font);
         let root = backend.into_drawing_area();
-        root.fill(&WHITE).map_err(|e| fail(e.to_string()))?;
-        paint(&root).map_err(fail)?;
-        root.present().map_err(|e| fail(e.to_string()))?;
+        // The whole image is painted white first (the pooled buffer holds
+        // an earlier figure).
+        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        paint(&root)?;
+        root.present().map_err(|e| e.to_string())
+    })();
+    let bytes = drawn.and_then(|()| encode_png(buffer.pixels(), size));
+    buffer.give_back();
+    std::fs::write(path, bytes.map_err(fail)?).map_err(|e| fail(format!("cannot write: {e}")))
+}
+
+/// Pixel buffers of finished PNG figures, kept for the next figure: a
+/// fresh 1.5-2.2 MB buffer costs a page fault (and the kernel zeroing the
+/// page) for each of its 370-530 pages on first touch, every figure again
+/// once the allocator returns the freed buffer to the system. At most
+/// [`POOL_MAX`] are kept (one per drawing thread of `run`).
+static POOL: Mutex<Vec<Vec<u8>>> = Mutex::new(Vec::new());
+
+/// Most buffers kept in [`POOL`].
+const POOL_MAX: usize = 4;
+
+/// A pixel buffer taken from [`POOL`] for one figure.
+struct PixelBuffer {
+    data: Vec<u8>,
+    len: usize,
+}
+
+impl PixelBuffer {
+    /// A buffer of `size` RGB pixels: a pooled one (holding whatever the
+    /// last figure left) or a new one.
+    fn take(size: (u32, u32)) -> Self {
+        let len = size.0 as usize * size.1 as usize * 3;
+        let pooled = POOL.lock().ok().and_then(|mut p| {
+            // The smallest buffer that fits, else the largest to grow.
+            let fit = (0..p.len())
+                .filter(|&i| p[i].len() >= len)
+                .min_by_key(|&i| p[i].len())
+                .or_else(|| (0..p.len()).max_by_key(|&i| p[i].len()));
+            fit.map(|i| p.swap_remove(i))
+        });
+        let data = match pooled {
+            Some(mut d) => {
+                if d.len() < len {
+                    d.resize(len, 0);
+                }
+                d
+            }
+            // Zeroed pages straight from the system, mapped on first touch.
+            None => vec![0u8; len],
+        };
+        Self { data, len }
     }
-    let bytes = encode_png(&pixels, size).map_err(fail)?;
-    std::fs::write(path, bytes).map_err(|e| fail(format!("cannot write: {e}")))
+
+    /// The figure's pixels (exactly its size).
+    fn pixels(&mut self) -> &mut [u8] {
+        &mut self.data[..self.len]
+    }
+
+    /// Returns the buffer to the pool (dropped if the pool is full).
+    fn give_back(self) {
+        if let Ok(mut p) = POOL.lock()
+            && p.len() < POOL_MAX
+        {
+            p.push(self.data);
+        }
+    }
+}
+
+/// Prepares the PNG figures of a command before it has data to draw:
+/// registers the font and puts `buffers` pixel buffers of the largest
+/// figure (a two-panel stack) into the pool, each page already touched, so
+/// that a thread with nothing else to do (while `run` simulates) takes the
+/// page faults off the drawing threads.
+pub fn warm_up(buffers: usize) {
+    let _ = register_font();
+    let _ = glyph_font();
+    let size = (SIZE.0, 2 * PANEL_HEIGHT);
+    let mut taken: Vec<PixelBuffer> = (0..buffers.min(POOL_MAX))
+        .map(|_| PixelBuffer::take(size))
+        .collect();
+    for b in &mut taken {
+        // Touch every page (a zeroed allocation may be lazily mapped).
+        b.pixels().fill(255);
+    }
+    for b in taken {
+        b.give_back();
+    }
 }
 
 /// Encodes an RGB buffer as PNG, every row with the Paeth filter and the
@@ -442,20 +523,23 @@ fn draw_panel<DB: DrawingBackend>(
             // One path per segment: plotters joins the segments of a wide
             // path with unbounded miters, which shoot stray lines across
             // the figure on noisy data (plotters issue #549).
-            LineStyle::Solid => ctx
-                .draw_series(
-                    points
-                        .windows(2)
-                        .map(|w| PathElement::new(vec![w[0], w[1]], style)),
-                )
-                .map_err(e)?,
-            LineStyle::Dashed => ctx
-                .draw_series(DashedLineSeries::new(points, 10, 6, style))
-                .map_err(e)?,
-            LineStyle::Points => ctx
-                .draw_series(points.iter().map(|&p| Circle::new(p, 3, color.filled())))
-                .map_err(e)?,
-        };
+            LineStyle::Solid => {
+                ctx.plotting_area()
+                    .draw(&Segments {
+                        points: &points,
+                        style,
+                    })
+                    .map_err(e)?;
+            }
+            LineStyle::Dashed => {
+                ctx.draw_series(DashedLineSeries::new(points, 10, 6, style))
+                    .map_err(e)?;
+            }
+            LineStyle::Points => {
+                ctx.draw_series(points.iter().map(|&p| Circle::new(p, 3, color.filled())))
+                    .map_err(e)?;
+            }
+        }
     }
     if rows > 0 {
         for ((s, &color), &(row, x)) in chart.series.iter().zip(&colors).zip(&layout) {
@@ -510,9 +594,20 @@ fn draw_panel<DB: DrawingBackend>(
 pub struct GlyphBackend<'f, B: DrawingBackend> {
     inner: B,
     font: &'f FontRef<'static>,
+    /// Reused buffers of [`fill_polygon_into`].
+    scratch: FillScratch,
 }
 
-impl<B: DrawingBackend> GlyphBackend<'_, B> {
+impl<'f, B: DrawingBackend> GlyphBackend<'f, B> {
+    /// Wraps `inner`, drawing text with `font`.
+    fn new(inner: B, font: &'f FontRef<'static>) -> Self {
+        Self {
+            inner,
+            font,
+            scratch: FillScratch::default(),
+        }
+    }
+
     /// The pixels of `text` at `size` px: (x, y, coverage), with x from the
     /// pen's start and y from the top of plotters' text box.
     fn glyph_pixels(&self, text: &str, size: f32) -> Vec<(i32, i32, f32)> {
@@ -574,12 +669,26 @@ impl<B: DrawingBackend> DrawingBackend for GlyphBackend<'_, B> {
     ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
         self.inner.draw_rect(upper_left, bottom_right, style, fill)
     }
+    /// Wide lines as plotters draws them (the path widened into a polygon
+    /// by `polygonize`, filled by `fill_polygon`), with the same pixels but
+    /// without plotters' allocations: see [`fill_polygon_into`].
     fn draw_path<S: plotters_backend::BackendStyle, I: IntoIterator<Item = BackendCoord>>(
         &mut self,
         path: I,
         style: &S,
     ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
-        self.inner.draw_path(path, style)
+        if style.color().alpha == 0.0 || style.stroke_width() <= 1 {
+            return self.inner.draw_path(path, style);
+        }
+        let mut scratch = std::mem::take(&mut self.scratch);
+        scratch.path.clear();
+        scratch.path.extend(path);
+        polygonize_into(&scratch.path, style.stroke_width(), &mut scratch.polygon);
+        let polygon = std::mem::take(&mut scratch.polygon);
+        let done = fill_polygon_into(&mut self.inner, &polygon, &style.color(), &mut scratch);
+        scratch.polygon = polygon;
+        self.scratch = scratch;
+        done
     }
     fn draw_circle<S: plotters_backend::BackendStyle>(
         &mut self,
@@ -595,7 +704,14 @@ impl<B: DrawingBackend> DrawingBackend for GlyphBackend<'_, B> {
         vert: I,
         style: &S,
     ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
-        self.inner.fill_polygon(vert, style)
+        let mut scratch = std::mem::take(&mut self.scratch);
+        scratch.polygon.clear();
+        scratch.polygon.extend(vert);
+        let polygon = std::mem::take(&mut scratch.polygon);
+        let done = fill_polygon_into(&mut self.inner, &polygon, style, &mut scratch);
+        scratch.polygon = polygon;
+        self.scratch = scratch;
+        done
     }
     fn blit_bitmap(
         &mut self,
@@ -643,6 +759,260 @@ impl<B: DrawingBackend> DrawingBackend for GlyphBackend<'_, B> {
                 };
                 self.inner.draw_pixel((x, y), c)?;
             }
+        }
+        Ok(())
+    }
+}
+
+/// Reused buffers of [`polygonize_into`] and [`fill_polygon_into`].
+#[derive(Debug, Default)]
+struct FillScratch {
+    path: Vec<BackendCoord>,
+    polygon: Vec<BackendCoord>,
+    edges: Vec<(BackendCoord, BackendCoord)>,
+    active: Vec<SweepEdge>,
+    /// (slave position, master position) of the active edges, sorted.
+    order: Vec<(f64, i32)>,
+}
+
+/// plotters-backend 0.3.7's `get_dir_vector`, verbatim: the unit tangent
+/// of `from -> to` and its normal (turned one way or the other by `flag`).
+fn dir_vector(from: BackendCoord, to: BackendCoord, flag: bool) -> ((f64, f64), (f64, f64)) {
+    let v = (i64::from(to.0 - from.0), i64::from(to.1 - from.1));
+    let l = ((v.0 * v.0 + v.1 * v.1) as f64).sqrt();
+    let v = (v.0 as f64 / l, v.1 as f64 / l);
+    if flag {
+        (v, (v.1, -v.0))
+    } else {
+        (v, (-v.1, v.0))
+    }
+}
+
+/// The polygon of a path drawn `width` px wide: plotters-backend 0.3.7's
+/// `rasterizer::polygonize`, into `out`. A single segment (what the series
+/// of [`draw_panel`] draw, one stroke per segment) is computed here without
+/// allocating; its four corners are the ends shifted by half the width
+/// along the normal, with plotters' arithmetic; longer paths go to
+/// plotters.
+fn polygonize_into(path: &[BackendCoord], width: u32, out: &mut Vec<BackendCoord>) {
+    out.clear();
+    match *path {
+        [a, b] => {
+            if a == b {
+                return;
+            }
+            let half = |p: BackendCoord, n: (f64, f64)| {
+                (
+                    (f64::from(p.0) + n.0 * f64::from(width) / 2.0).round() as i32,
+                    (f64::from(p.1) + n.1 * f64::from(width) / 2.0).round() as i32,
+                )
+            };
+            out.push(half(a, dir_vector(a, b, false).1));
+            out.push(half(b, dir_vector(b, a, true).1));
+            out.push(half(b, dir_vector(b, a, false).1));
+            out.push(half(a, dir_vector(a, b, true).1));
+        }
+        _ => out.extend(plotters_backend::rasterizer::polygonize(path, width)),
+    }
+}
+
+/// An edge of the polygon being filled, as plotters' sweep keeps it.
+#[derive(Debug, Clone, Copy)]
+struct SweepEdge {
+    epoch: u32,
+    total_epoch: u32,
+    slave_begin: i32,
+    slave_end: i32,
+}
+
+impl SweepEdge {
+    /// The edge from `from` to `to`, swept along the first coordinate;
+    /// `None` if it is perpendicular to the sweep.
+    fn new(mut from: BackendCoord, mut to: BackendCoord) -> Option<Self> {
+        if from.0 == to.0 {
+            return None;
+        }
+        if from.0 > to.0 {
+            std::mem::swap(&mut from, &mut to);
+        }
+        Some(Self {
+            epoch: 0,
+            total_epoch: (to.0 - from.0) as u32,
+            slave_begin: from.1,
+            slave_end: to.1,
+        })
+    }
+
+    fn master(&self) -> i32 {
+        (self.total_epoch - self.epoch) as i32
+    }
+
+    fn slave(&self) -> f64 {
+        f64::from(self.slave_begin)
+            + (i64::from(self.slave_end - self.slave_begin) * i64::from(self.epoch)) as f64
+                / f64::from(self.total_epoch)
+    }
+}
+
+/// Fills `vertices` in `color` on `back` exactly as plotters-backend
+/// 0.3.7's `rasterizer::fill_polygon` does (the same sweep, the same calls
+/// to `draw_line` and `draw_pixel` in the same order, so the same pixels;
+/// test `own_wide_lines_have_plotters_pixels`), but with its buffers reused:
+/// plotters allocates the vertex list, the edge list and a new active-edge
+/// list on every sweep line and sorts the edges by a position it
+/// recomputes (a division) on every comparison, which made the series'
+/// lines (thousands of two-point strokes a figure) a third of the figures'
+/// instructions.
+fn fill_polygon_into<B: DrawingBackend, S: plotters_backend::BackendStyle>(
+    back: &mut B,
+    vertices: &[BackendCoord],
+    style: &S,
+    s: &mut FillScratch,
+) -> Result<(), DrawingErrorKind<B::ErrorType>> {
+    let color = style.color();
+    let Some(&(x0, y0)) = vertices.first() else {
+        return Ok(());
+    };
+    let (mut x_span, mut y_span) = ((x0, x0), (y0, y0));
+    for &(x, y) in vertices {
+        x_span = (x_span.0.min(x), x_span.1.max(x));
+        y_span = (y_span.0.min(y), y_span.1.max(y));
+    }
+    // All points on one vertical or horizontal line.
+    if x_span.0 == x_span.1 || y_span.0 == y_span.1 {
+        // With the caller's style (its width), as plotters does.
+        return back.draw_line((x_span.0, y_span.0), (x_span.1, y_span.1), style);
+    }
+    let horizontal = x_span.1 - x_span.0 > y_span.1 - y_span.0;
+    // Sweep coordinate first.
+    let swept = |p: BackendCoord| if horizontal { p } else { (p.1, p.0) };
+    s.edges.clear();
+    s.edges
+        .extend(vertices.windows(2).map(|w| (swept(w[0]), swept(w[1]))));
+    s.edges
+        .push((swept(vertices[vertices.len() - 1]), swept(vertices[0])));
+    // plotters sorts by the smaller sweep coordinate (a stable sort), then
+    // orders each edge's ends along the sweep.
+    s.edges.sort_by_key(|(a, b)| a.0.min(b.0));
+    for e in &mut s.edges {
+        if e.0.0 > e.1.0 {
+            std::mem::swap(&mut e.0, &mut e.1);
+        }
+    }
+    let (low, high) = if horizontal { x_span } else { y_span };
+    let mut next = 0;
+    s.active.clear();
+    for line in low..=high {
+        s.active.retain_mut(|e| {
+            let keep = e.master() > 0;
+            if keep {
+                e.epoch += 1;
+            }
+            keep
+        });
+        while let Some(&(a, b)) = s.edges.get(next) {
+            if a.0 > line {
+                break;
+            }
+            if let Some(e) = SweepEdge::new(a, b) {
+                s.active.push(e);
+            }
+            next += 1;
+        }
+        // A stable insertion sort by slave position: the order of plotters'
+        // (stable) `sort` of the same edges.
+        s.order.clear();
+        for e in &s.active {
+            let item = (e.slave(), e.master());
+            let mut at = s.order.len();
+            while at > 0 && s.order[at - 1].0 > item.0 {
+                at -= 1;
+            }
+            s.order.insert(at, item);
+        }
+        let mut first: Option<(f64, i32)> = None;
+        let mut second: Option<(f64, i32)> = None;
+        for &edge in &s.order {
+            if first.is_none() {
+                first = Some(edge);
+            } else if second.is_none() {
+                second = Some(edge);
+            }
+            let (Some(a), Some(b)) = (first, second) else {
+                continue;
+            };
+            if a.1 == 0 && b.1 != 0 {
+                first = Some(b);
+                second = None;
+                continue;
+            }
+            if a.1 != 0 && b.1 == 0 {
+                first = Some(a);
+                second = None;
+                continue;
+            }
+            let (from, to) = (a.0, b.0);
+            if a.1 == 0 && b.1 == 0 && to - from > 1.0 {
+                first = None;
+                second = None;
+                continue;
+            }
+            if horizontal {
+                back.draw_line(
+                    (line, from.ceil() as i32),
+                    (line, to.floor() as i32),
+                    &color,
+                )?;
+                back.draw_pixel((line, from.floor() as i32), color.mix(from.ceil() - from))?;
+                back.draw_pixel((line, to.ceil() as i32), color.mix(to - to.floor()))?;
+            } else {
+                back.draw_line(
+                    (from.ceil() as i32, line),
+                    (to.floor() as i32, line),
+                    &color,
+                )?;
+                back.draw_pixel((from.floor() as i32, line), color.mix(from.ceil() - from))?;
+                // plotters' own (negative, so nothing is drawn) coverage.
+                back.draw_pixel((to.ceil() as i32, line), color.mix(to.floor() - to))?;
+            }
+            first = None;
+            second = None;
+        }
+    }
+    Ok(())
+}
+
+/// A solid polyline drawn as one two-point stroke per segment, as one
+/// element (plotters joins the segments of one wide path with unbounded
+/// miters, which shoot stray lines across the figure on noisy data,
+/// plotters issue #549; one `PathElement` per segment did the same strokes
+/// with an element, a vector and a coordinate pass each).
+struct Segments<'a> {
+    points: &'a [(f64, f64)],
+    style: ShapeStyle,
+}
+
+impl<'b> PointCollection<'b, (f64, f64)> for &'b Segments<'_> {
+    type Point = &'b (f64, f64);
+    type IntoIter = &'b [(f64, f64)];
+    fn point_iter(self) -> Self::IntoIter {
+        self.points
+    }
+}
+
+impl<DB: DrawingBackend> Drawable<DB> for Segments<'_> {
+    fn draw<I: Iterator<Item = BackendCoord>>(
+        &self,
+        mut points: I,
+        backend: &mut DB,
+        _: (u32, u32),
+    ) -> Result<(), DrawingErrorKind<DB::ErrorType>> {
+        let Some(mut last) = points.next() else {
+            return Ok(());
+        };
+        for p in points {
+            backend.draw_path([last, p], &self.style)?;
+            last = p;
         }
         Ok(())
     }
@@ -786,10 +1156,7 @@ mod tests {
     fn ink_runs(text: &str) -> Vec<(i32, i32)> {
         let font = glyph_font().unwrap();
         let mut buf = vec![0u8; 3];
-        let b = GlyphBackend {
-            inner: BitMapBackend::with_buffer(&mut buf, (1, 1)),
-            font,
-        };
+        let b = GlyphBackend::new(BitMapBackend::with_buffer(&mut buf, (1, 1)), font);
         let mut cols: Vec<i32> = b
             .glyph_pixels(text, 17.0)
             .into_iter()
@@ -876,6 +1243,125 @@ mod tests {
             .map(|i: i32| (i * 800 / 10_001, (i * 7919) % 300))
             .collect();
         assert!(column_extremes(&many).len() <= 4 * 800);
+    }
+
+    /// A deterministic pseudo-random integer in `0..n`.
+    fn lcg(state: &mut u64, n: i32) -> i32 {
+        *state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((*state >> 33) % n as u64) as i32
+    }
+
+    #[test]
+    fn own_wide_lines_have_plotters_pixels() {
+        // Random strokes (mostly single segments, as the series draw them;
+        // some longer paths), partly outside the image, 1-5 px wide, opaque
+        // and translucent: every pixel as plotters' own `draw_path` and
+        // `fill_polygon` draw them.
+        let size = (64u32, 48u32);
+        let font = glyph_font().unwrap();
+        let mut state = 9u64;
+        let mut inked = 0;
+        for case in 0..4000 {
+            let len = if case % 4 == 0 {
+                2 + lcg(&mut state, 5)
+            } else {
+                2
+            };
+            let mut path: Vec<BackendCoord> = (0..len)
+                .map(|_| (lcg(&mut state, 80) - 8, lcg(&mut state, 64) - 8))
+                .collect();
+            if case % 7 == 0 {
+                // Short strokes, one or two pixels long.
+                path[1] = (
+                    path[0].0 + lcg(&mut state, 3) - 1,
+                    path[0].1 + lcg(&mut state, 3) - 1,
+                );
+            }
+            let width = 1 + lcg(&mut state, 5) as u32;
+            let rgb = (
+                lcg(&mut state, 256),
+                lcg(&mut state, 256),
+                lcg(&mut state, 256),
+            );
+            let alpha = if case % 5 == 0 { 0.6 } else { 1.0 };
+            let color = RGBAColor(rgb.0 as u8, rgb.1 as u8, rgb.2 as u8, alpha);
+            let style = ShapeStyle {
+                color,
+                filled: false,
+                stroke_width: width,
+            };
+            let mut want = vec![255u8; (size.0 * size.1 * 3) as usize];
+            let mut got = want.clone();
+            BitMapBackend::with_buffer(&mut want, size)
+                .draw_path(path.iter().copied(), &style)
+                .unwrap();
+            GlyphBackend::new(BitMapBackend::with_buffer(&mut got, size), font)
+                .draw_path(path.iter().copied(), &style)
+                .unwrap();
+            assert!(want == got, "case {case}: path {path:?}, width {width}");
+            inked += usize::from(want.iter().any(|&v| v != 255));
+
+            // The same vertices as a polygon.
+            let mut want = vec![255u8; (size.0 * size.1 * 3) as usize];
+            let mut got = want.clone();
+            BitMapBackend::with_buffer(&mut want, size)
+                .fill_polygon(path.iter().copied(), &style)
+                .unwrap();
+            GlyphBackend::new(BitMapBackend::with_buffer(&mut got, size), font)
+                .fill_polygon(path.iter().copied(), &style)
+                .unwrap();
+            assert!(want == got, "case {case}: polygon {path:?}");
+        }
+        assert!(inked > 3000, "only {inked} of 4000 strokes drew anything");
+    }
+
+    #[test]
+    fn single_segment_polygon_is_plotters_polygon() {
+        let mut state = 5u64;
+        for _ in 0..20_000 {
+            let a = (lcg(&mut state, 2000) - 1000, lcg(&mut state, 2000) - 1000);
+            let b = (
+                a.0 + lcg(&mut state, 21) - 10,
+                a.1 + lcg(&mut state, 21) - 10,
+            );
+            let width = 1 + lcg(&mut state, 6) as u32;
+            let mut got = Vec::new();
+            polygonize_into(&[a, b], width, &mut got);
+            assert_eq!(
+                got,
+                plotters_backend::rasterizer::polygonize(&[a, b], width)
+            );
+        }
+    }
+
+    #[test]
+    fn pooled_buffers_are_painted_over() {
+        // A figure drawn into a buffer that held another figure is the
+        // same as one drawn into a fresh buffer.
+        let dir = std::env::temp_dir().join(format!("bondsim-pool-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let small = Chart::new("small", "x [m]", "y [m]").with(Series::new(
+            "a",
+            vec![0.0, 1.0, 2.0],
+            vec![0.0, 1.0, 0.5],
+        ));
+        let busy = Chart::new("busy", "x [m]", "y [m]").with(Series::new(
+            "b",
+            (0..500).map(f64::from).collect(),
+            (0..500).map(|i| f64::from(i % 17)).collect(),
+        ));
+        draw(&dir.join("first.png"), &small).unwrap();
+        warm_up(POOL_MAX);
+        for _ in 0..POOL_MAX {
+            draw_stacked(&dir.join("busy.png"), &[busy.clone(), busy.clone()]).unwrap();
+        }
+        draw(&dir.join("again.png"), &small).unwrap();
+        let first = std::fs::read(dir.join("first.png")).unwrap();
+        assert_eq!(first, std::fs::read(dir.join("again.png")).unwrap());
+        assert_ne!(first, std::fs::read(dir.join("busy.png")).unwrap());
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]

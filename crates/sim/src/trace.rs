@@ -102,16 +102,43 @@ impl Trace {
 
     /// Writes a header row of column names, then one row per sample.
     /// Floats are written in the shortest form that reads back exactly.
-    pub fn write_csv<W: Write>(&self, w: W) -> Result<(), TraceError> {
-        let mut wr = csv::Writer::from_writer(w);
-        wr.write_record(&self.names)?;
+    ///
+    /// The header goes through the `csv` writer (names may need quoting);
+    /// the rows are formatted here with `ryu`, as `csv` formats an `f64`
+    /// (its serializer calls `ryu::Buffer::format`; no float text ever
+    /// needs quoting), giving the same bytes for about a third of the
+    /// instructions (the demo scenario's 1001 x 48 values: 14.8 M -> see
+    /// docs/performance.md), since csv's per-field serde and quoting checks
+    /// are skipped.
+    pub fn write_csv<W: Write>(&self, mut w: W) -> Result<(), TraceError> {
+        let io = |e: std::io::Error| TraceError::Csv(e.into());
+        let mut head = csv::Writer::from_writer(Vec::new());
+        head.write_record(&self.names)?;
+        let head = head
+            .into_inner()
+            .map_err(|e| TraceError::Csv(e.into_error().into()))?;
+        w.write_all(&head).map_err(io)?;
         let n = self.names.len();
         if n > 0 {
+            const BLOCK: usize = 1 << 16;
+            let mut buf: Vec<u8> = Vec::with_capacity(BLOCK + 32 * n);
+            let mut text = ryu::Buffer::new();
             for row in self.data.chunks(n) {
-                wr.serialize(row)?;
+                for (k, &v) in row.iter().enumerate() {
+                    if k > 0 {
+                        buf.push(b',');
+                    }
+                    buf.extend_from_slice(text.format(v).as_bytes());
+                }
+                buf.push(b'\n');
+                if buf.len() >= BLOCK {
+                    w.write_all(&buf).map_err(io)?;
+                    buf.clear();
+                }
             }
+            w.write_all(&buf).map_err(io)?;
         }
-        wr.flush().map_err(|e| TraceError::Csv(e.into()))?;
+        w.flush().map_err(io)?;
         Ok(())
     }
 
@@ -169,6 +196,55 @@ mod tests {
         assert_eq!(tr.row(1).unwrap()[0], 0.1);
         assert!(tr.row(3).is_none());
         assert!(tr.column("zzz").is_none());
+    }
+
+    /// The rows are formatted as csv's serde writer formats them (the
+    /// golden traces compare these bytes).
+    #[test]
+    fn csv_bytes_match_the_csv_crate() {
+        let names: Vec<String> = ["t", "odd,name", "q\"uote", "x"]
+            .iter()
+            .map(|s| s.to_string())
+            .collect();
+        let mut tr = Trace::new(names.clone(), 4);
+        let specials = [
+            0.0,
+            -0.0,
+            1e-7,
+            -2.5e300,
+            f64::MIN_POSITIVE,
+            5e-324,
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            123456789.0,
+            0.1 + 0.2,
+            1e16,
+        ];
+        for c in specials.chunks(4) {
+            tr.push_row(c);
+        }
+        for k in 0..3000 {
+            let t = k as f64 * 0.01;
+            tr.push_row(&[t, (t * 7.3).sin() / 3.0, -1e-300 * t, (k as f64).exp2()]);
+        }
+        let mut want = csv::Writer::from_writer(Vec::new());
+        want.write_record(&names).unwrap();
+        for row in tr.data().chunks(4) {
+            want.serialize(row).unwrap();
+        }
+        let want = want.into_inner().unwrap();
+        let mut got = Vec::new();
+        tr.write_csv(&mut got).unwrap();
+        assert_eq!(
+            String::from_utf8(got).unwrap(),
+            String::from_utf8(want).unwrap()
+        );
+        let mut empty = Vec::new();
+        Trace::new(Vec::new(), 0).write_csv(&mut empty).unwrap();
+        let mut want = csv::Writer::from_writer(Vec::new());
+        want.write_record(Vec::<String>::new()).unwrap();
+        assert_eq!(empty, want.into_inner().unwrap());
     }
 
     #[test]

@@ -4,6 +4,8 @@
 
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 use bondsim_drive::course::Passage;
 use bondsim_drive::scenario::Scenario;
@@ -103,14 +105,20 @@ pub fn run(args: RunArgs, out: &mut dyn Write) -> Result<(), CliError> {
         .unwrap_or_else(|| default_out_dir(&args.scenario));
     let mut folder = OutputDir::prepare(&dir, args.force).map_err(RunError::from)?;
 
+    // A helper thread prepares the figures' pixel buffers (their page
+    // faults) while this one simulates.
+    let warm = std::thread::spawn(|| plot::warm_up(2));
     let bar = progress_bar(None, &stem, sim.config().duration);
     let trace = run_simulation(&mut sim, &label, &bar)?;
     bar.finish_and_clear();
+    let _ = warm.join();
 
-    // The figures are drawn on a second thread while this one writes the
-    // trace: drawing and encoding them is about half the command's work.
+    // The figures and the trace files are written by two threads, each
+    // taking the next job of the list: the costliest figures first (the
+    // two-panel steering figure, the four brake currents), the trace files
+    // last, so the threads finish close together.
     let figures = run_figures(&stem, &trace)?;
-    let jobs: Vec<(String, PathBuf, &[Chart])> = figures
+    let figure_jobs: Vec<(String, PathBuf, &[Chart])> = figures
         .iter()
         .map(|(stem, charts)| {
             let name = format!("{stem}.{}", args.figures.extension());
@@ -118,22 +126,54 @@ pub fn run(args: RunArgs, out: &mut dyn Write) -> Result<(), CliError> {
             (name, path, charts.as_slice())
         })
         .collect();
-    let drawn = std::thread::scope(|scope| -> Result<(), RunError> {
-        let worker = scope.spawn(|| draw_figures(jobs.iter().skip(1).step_by(2)));
-        write_trace(&mut folder, "trace.csv", &trace)?;
-        let units = trace_units(sim.plant(), &trace);
-        write_trace_units(&mut folder, "trace.json", &trace, &units)?;
-        let mine = draw_figures(jobs.iter().step_by(2));
-        let theirs = worker.join().unwrap_or_else(|_| {
+    let units = trace_units(sim.plant(), &trace);
+    let units_text = trace_units_json(&trace, &units);
+    let mut order: Vec<usize> = (0..figure_jobs.len()).collect();
+    order.sort_by_key(|&i| std::cmp::Reverse(figure_cost(figure_jobs[i].2)));
+    let jobs: Vec<Option<usize>> = order.into_iter().map(Some).chain([None]).collect();
+    let results: Vec<Mutex<Option<Result<(), RunError>>>> =
+        jobs.iter().map(|_| Mutex::new(None)).collect();
+    let next = AtomicUsize::new(0);
+    let shared = &folder;
+    let work = || {
+        loop {
+            let k = next.fetch_add(1, Ordering::Relaxed);
+            let Some(job) = jobs.get(k) else { break };
+            let done = match *job {
+                Some(i) => {
+                    let (_, path, charts) = &figure_jobs[i];
+                    plot::draw_stacked(path, charts).map_err(RunError::from)
+                }
+                None => write_trace_files(shared, &trace, &units_text),
+            };
+            if let Ok(mut slot) = results[k].lock() {
+                *slot = Some(done);
+            }
+        }
+    };
+    std::thread::scope(|scope| {
+        let worker = scope.spawn(work);
+        work();
+        let _ = worker.join();
+    });
+    // The first failure in job order; a job without a result had its
+    // thread stop unexpectedly.
+    for slot in results {
+        let done = slot.into_inner().ok().flatten().unwrap_or_else(|| {
             Err(RunError::Plot(PlotError {
                 path: dir.display().to_string(),
                 message: "the figure thread stopped unexpectedly".into(),
             }))
         });
-        mine.and(theirs)
-    });
-    drawn?;
-    for (name, _, charts) in &jobs {
+        done?;
+    }
+    folder
+        .record("trace.csv", TRACE_CSV_DESCRIPTION)
+        .map_err(RunError::from)?;
+    folder
+        .record("trace.json", TRACE_UNITS_DESCRIPTION)
+        .map_err(RunError::from)?;
+    for (name, _, charts) in &figure_jobs {
         folder
             .record(name, charts[0].title.as_str())
             .map_err(RunError::from)?;
@@ -268,13 +308,20 @@ fn course_passage(
     Ok(Some((json, line)))
 }
 
-/// Draws each `(name, path, charts)` figure in turn.
-fn draw_figures<'a>(
-    jobs: impl Iterator<Item = &'a (String, PathBuf, &'a [Chart])>,
-) -> Result<(), RunError> {
-    for (_, path, charts) in jobs {
-        plot::draw_stacked(path, charts)?;
-    }
+/// A rough cost of drawing `charts`, to start the costliest figures first:
+/// the panels and the points of their series.
+fn figure_cost(charts: &[Chart]) -> usize {
+    charts
+        .iter()
+        .map(|c| 20_000 + c.series.iter().map(|s| s.x.len()).sum::<usize>())
+        .sum()
+}
+
+/// Writes `trace.csv` and `trace.json` (its column units, `units_text`)
+/// into `folder` without recording them (from either drawing thread).
+fn write_trace_files(folder: &OutputDir, trace: &Trace, units_text: &str) -> Result<(), RunError> {
+    folder.create_unrecorded("trace.csv", |w| trace.write_csv(w))?;
+    folder.write_unrecorded("trace.json", units_text.as_bytes())?;
     Ok(())
 }
 
@@ -344,12 +391,16 @@ pub fn run_simulation(
     })
 }
 
+/// The manifest's description of a trace CSV.
+const TRACE_CSV_DESCRIPTION: &str = "trace: one row per output sample, SI units";
+
+/// The manifest's description of a trace's units file.
+const TRACE_UNITS_DESCRIPTION: &str = "units of the trace columns";
+
 /// Writes `trace` as CSV (header row, SI units) as `name`.
 pub fn write_trace(folder: &mut OutputDir, name: &str, trace: &Trace) -> Result<(), RunError> {
     folder
-        .create(name, "trace: one row per output sample, SI units", |w| {
-            trace.write_csv(w)
-        })
+        .create(name, TRACE_CSV_DESCRIPTION, |w| trace.write_csv(w))
         .map_err(RunError::from)
 }
 
@@ -392,6 +443,14 @@ pub fn write_trace_units(
     trace: &Trace,
     units: &[String],
 ) -> Result<(), RunError> {
+    let text = trace_units_json(trace, units);
+    folder
+        .write(name, TRACE_UNITS_DESCRIPTION, text.as_bytes())
+        .map_err(RunError::from)
+}
+
+/// The text of a trace's units file (see [`write_trace_units`]).
+fn trace_units_json(trace: &Trace, units: &[String]) -> String {
     let columns: Vec<_> = trace
         .columns()
         .iter()
@@ -406,9 +465,7 @@ pub fn write_trace_units(
     });
     let mut text = serde_json::to_string_pretty(&doc).unwrap_or_default();
     text.push('\n');
-    folder
-        .write(name, "units of the trace columns", text.as_bytes())
-        .map_err(RunError::from)
+    text
 }
 
 /// The trace column `name`, or an error naming the run.
