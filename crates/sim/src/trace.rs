@@ -106,10 +106,9 @@ impl Trace {
     /// The header goes through the `csv` writer (names may need quoting);
     /// the rows are formatted here with `ryu`, as `csv` formats an `f64`
     /// (its serializer calls `ryu::Buffer::format`; no float text ever
-    /// needs quoting), giving the same bytes for about a third of the
-    /// instructions (the demo scenario's 1001 x 48 values: 14.8 M -> see
-    /// docs/performance.md), since csv's per-field serde and quoting checks
-    /// are skipped.
+    /// needs quoting): the same bytes without csv's per-field serde and
+    /// quoting checks, 14.8 M -> 9.4 M instructions for the demo
+    /// scenario's trace (docs/performance.md, issue 9 session 5).
     pub fn write_csv<W: Write>(&self, mut w: W) -> Result<(), TraceError> {
         let io = |e: std::io::Error| TraceError::Csv(e.into());
         let mut head = csv::Writer::from_writer(Vec::new());
