@@ -106,8 +106,13 @@ pub fn run(args: RunArgs, out: &mut dyn Write) -> Result<(), CliError> {
     let mut folder = OutputDir::prepare(&dir, args.force).map_err(RunError::from)?;
 
     // A helper thread prepares the figures' pixel buffers (their page
-    // faults) while this one simulates.
-    let warm = std::thread::spawn(|| plot::warm_up(2));
+    // faults) while this one simulates; SVG figures need none.
+    let png = args.figures == plot::Format::Png;
+    let warm = std::thread::spawn(move || {
+        if png {
+            plot::warm_up(2);
+        }
+    });
     let bar = progress_bar(None, &stem, sim.config().duration);
     let trace = run_simulation(&mut sim, &label, &bar)?;
     bar.finish_and_clear();
