@@ -29,8 +29,14 @@
 //! code is attached ([`Model::with_native_code`]); a model whose law has
 //! another type keeps the interpreter. The law's own code runs either
 //! way, so the results are the same to the bit.
-//! The generated code reproduces the interpreter's arithmetic exactly (same
-//! operations in the same order), so both give bit-identical results.
+//! The generated code reproduces the interpreter's arithmetic exactly (the
+//! same operations, each with its terms in the same order), so both give
+//! bit-identical results. It evaluates the operations in another order than
+//! the tape (`Program::schedule`): the calls first, each value as late as
+//! possible, so that little is live across a call. That relies on every law
+//! being a function of its arguments only (no state that a call changes),
+//! as repeatable evaluations rely on anyway; a law whose result nothing
+//! reads is not called.
 
 use std::any::Any;
 use std::fmt::Write as _;
@@ -364,44 +370,51 @@ impl Program {
                 "    let k: &[f64; {n_consts}] = laws.constants.try_into().expect(\"the tape's {n_consts} constants\");"
             );
         }
-        let _ = writeln!(s, "    let r0 = t;");
+        // The inputs' lines (`r0 = t`, then x, then u), each written where
+        // it is first needed (see `schedule`).
+        let mut inputs = vec![String::from("    let r0 = t;\n")];
         for i in 0..self.n_states {
-            let _ = writeln!(s, "    let r{} = x[{i}];", 1 + i);
+            inputs.push(format!("    let r{} = x[{i}];\n", 1 + i));
         }
         for j in 0..self.n_inputs {
-            let _ = writeln!(s, "    let r{} = u[{j}];", 1 + self.n_states + j);
+            inputs.push(format!("    let r{} = u[{j}];\n", 1 + self.n_states + j));
         }
+        // Each operation's lines, written in tape order (the order in which
+        // `f` numbers the table's constants), emitted in `schedule`'s order.
+        let mut lines = Vec::with_capacity(self.ops.len());
         for op in &self.ops {
+            let mut s = String::new();
             match *op {
                 Op::Lin { dst, start, len, c } => {
                     let terms = &self.lin[start as usize..(start + len) as usize];
                     if inline && c.to_bits() != (-0.0f64).to_bits() {
                         let _ = writeln!(s, "    let {} = {};", r(dst), inline_lin(terms, c));
-                        continue;
+                    } else {
+                        // The interpreter's order: four partial sums over
+                        // chunks of four, the remainder into the first
+                        // partial sums.
+                        let mut acc = [
+                            String::from("0.0_f64"),
+                            "0.0_f64".into(),
+                            "0.0_f64".into(),
+                            "0.0_f64".into(),
+                        ];
+                        let full = terms.len() / 4 * 4;
+                        for (i, (src, k)) in terms.iter().enumerate() {
+                            let lane = if i < full { i % 4 } else { i - full };
+                            acc[lane] = format!("({} + {} * {})", acc[lane], f(*k), r(*src));
+                        }
+                        let _ = writeln!(
+                            s,
+                            "    let {} = {} + (({} + {}) + ({} + {}));",
+                            r(dst),
+                            f(c),
+                            acc[0],
+                            acc[1],
+                            acc[2],
+                            acc[3]
+                        );
                     }
-                    // The interpreter's order: four partial sums over chunks
-                    // of four, the remainder into the first partial sums.
-                    let mut acc = [
-                        String::from("0.0_f64"),
-                        "0.0_f64".into(),
-                        "0.0_f64".into(),
-                        "0.0_f64".into(),
-                    ];
-                    let full = terms.len() / 4 * 4;
-                    for (i, (src, k)) in terms.iter().enumerate() {
-                        let lane = if i < full { i % 4 } else { i - full };
-                        acc[lane] = format!("({} + {} * {})", acc[lane], f(*k), r(*src));
-                    }
-                    let _ = writeln!(
-                        s,
-                        "    let {} = {} + (({} + {}) + ({} + {}));",
-                        r(dst),
-                        f(c),
-                        acc[0],
-                        acc[1],
-                        acc[2],
-                        acc[3]
-                    );
                 }
                 Op::Mul { dst, a, b, k } => {
                     let ka = scaled(inline, k, &r(a), &f);
@@ -506,12 +519,172 @@ impl Program {
                     }
                 }
             }
+            lines.push(s);
         }
-        for (i, (reg, k)) in self.roots.iter().enumerate() {
-            let _ = writeln!(s, "    out[{i}] = {};", scaled(inline, *k, &r(*reg), &f));
+        let roots: Vec<String> = self
+            .roots
+            .iter()
+            .enumerate()
+            .map(|(i, (reg, k))| format!("    out[{i}] = {};\n", scaled(inline, *k, &r(*reg), &f)))
+            .collect();
+        for item in self.schedule(&typed) {
+            s.push_str(match item {
+                Item::Input(i) => &inputs[i],
+                Item::Op(i) => &lines[i],
+                Item::Root(i) => &roots[i],
+            });
         }
         s
     }
+
+    /// The registers operation `op` reads.
+    fn sources(&self, op: &Op) -> Vec<u32> {
+        let args =
+            |start: u32, len: u32| self.args[start as usize..(start + len) as usize].to_vec();
+        match *op {
+            Op::Lin { start, len, .. } => self.lin[start as usize..(start + len) as usize]
+                .iter()
+                .map(|(r, _)| *r)
+                .collect(),
+            Op::Mul { a, b, .. } | Op::Div { a, b, .. } => vec![a, b],
+            Op::Storage { x, .. } => vec![x],
+            Op::Resistor {
+                arg, start, len, ..
+            } => {
+                let mut v = vec![arg];
+                v.extend(args(start, len));
+                v
+            }
+            Op::Field { start, n, m, .. } => args(start, n + m),
+            Op::Func { start, len, .. } | Op::Vector { start, len, .. } => args(start, len),
+        }
+    }
+
+    /// The order in which the generated code evaluates the tape: every
+    /// operation after the ones whose registers it reads, as in the tape,
+    /// but each value computed as late as possible. The operations that
+    /// stay calls in the compiled code (R fields, vector functions, laws
+    /// called through their trait objects) come first, in tape order, each
+    /// right after what its arguments need; then the roots in order, each
+    /// right after the operations it needs that are not yet done, and each
+    /// input read where it is first used.
+    ///
+    /// In the x86-64 System V ABI (Linux, macOS) every register that holds
+    /// an `f64` is lost in a call (AArch64 and Windows keep a few), so
+    /// whatever is live across a call is stored to the stack and loaded
+    /// back. In the tape's order the arithmetic of
+    /// the roots is spread among the calls, so most of it is live across
+    /// some call; here only the calls' results and the values both a call
+    /// and a root read are. The operations are pure functions of their
+    /// registers and each is written as before (the same operations in
+    /// the same order within it), so the order changes no result; an
+    /// operation no call and no root needs is left out.
+    fn schedule(&self, typed: &TypedLaws) -> Vec<Item> {
+        let n_in = 1 + self.n_states + self.n_inputs;
+        let mut def = vec![usize::MAX; self.n_regs.max(n_in)];
+        for (i, op) in self.ops.iter().enumerate() {
+            let n = match *op {
+                Op::Field { n, .. } | Op::Vector { n, .. } => n,
+                _ => 1,
+            };
+            let dst = dst_of(op);
+            for k in dst..dst + n {
+                def[k as usize] = i;
+            }
+        }
+        let sources: Vec<Vec<u32>> = self.ops.iter().map(|op| self.sources(op)).collect();
+        let mut input_done = vec![false; n_in];
+        let mut op_done = vec![false; self.ops.len()];
+        let mut order = Vec::with_capacity(n_in + self.ops.len() + self.roots.len());
+        // An input read, or an operation done after a post-order
+        // depth-first walk of what it reads (a stack, not recursion: a
+        // tape can be deep).
+        let mut need = |item: Item, order: &mut Vec<Item>| {
+            let start = match item {
+                Item::Input(reg) => {
+                    if !input_done[reg] {
+                        input_done[reg] = true;
+                        order.push(Item::Input(reg));
+                    }
+                    return;
+                }
+                Item::Op(i) => i,
+                Item::Root(_) => unreachable!("roots are written by the caller"),
+            };
+            let mut stack = vec![(start, 0usize)];
+            while let Some((i, next)) = stack.last_mut() {
+                let i = *i;
+                if op_done[i] {
+                    stack.pop();
+                } else if let Some(&src) = sources[i].get(*next) {
+                    *next += 1;
+                    let src = src as usize;
+                    if src < n_in {
+                        if !input_done[src] {
+                            input_done[src] = true;
+                            order.push(Item::Input(src));
+                        }
+                    } else if !op_done[def[src]] {
+                        stack.push((def[src], 0));
+                    }
+                } else {
+                    stack.pop();
+                    op_done[i] = true;
+                    order.push(Item::Op(i));
+                }
+            }
+        };
+        let stays_a_call = |op: &Op| match *op {
+            Op::Field { .. } | Op::Vector { .. } => true,
+            Op::Storage { law, .. } => typed.storage[law as usize].is_none(),
+            Op::Resistor { law, .. } => typed.resistors[law as usize].is_none(),
+            Op::Func { f, .. } => typed.functions[f as usize].is_none(),
+            Op::Lin { .. } | Op::Mul { .. } | Op::Div { .. } => false,
+        };
+        for (i, op) in self.ops.iter().enumerate() {
+            if stays_a_call(op) {
+                need(Item::Op(i), &mut order);
+            }
+        }
+        for (i, (reg, _)) in self.roots.iter().enumerate() {
+            let reg = *reg as usize;
+            need(
+                if reg < n_in {
+                    Item::Input(reg)
+                } else {
+                    Item::Op(def[reg])
+                },
+                &mut order,
+            );
+            order.push(Item::Root(i));
+        }
+        order
+    }
+}
+
+/// The first register operation `op` writes.
+fn dst_of(op: &Op) -> u32 {
+    match *op {
+        Op::Lin { dst, .. }
+        | Op::Mul { dst, .. }
+        | Op::Div { dst, .. }
+        | Op::Storage { dst, .. }
+        | Op::Resistor { dst, .. }
+        | Op::Func { dst, .. }
+        | Op::Field { dst, .. }
+        | Op::Vector { dst, .. } => dst,
+    }
+}
+
+/// One piece of a generated function body, as [`Program::schedule`] orders
+/// them.
+enum Item {
+    /// The line reading input register `i` (t, x or u).
+    Input(usize),
+    /// The lines of operation `i`.
+    Op(usize),
+    /// The line writing root `i`.
+    Root(usize),
 }
 
 /// `k * x` as source: with constants inlined, a factor 1.0 is dropped and

@@ -123,3 +123,57 @@ fn native_and_interpreted_outputs_are_bit_identical() {
         }
     }
 }
+
+/// States and inputs made largely of zeros of both signs (the generated
+/// code leaves out `0.0 + s` where the sign of a zero in `s` cannot
+/// matter, and evaluates the tape in another order than the interpreter):
+/// derivatives and outputs, of the code with inlined constants and of the
+/// one reading them from the model, still bit-identical (NaN: both NaN).
+#[test]
+fn native_and_interpreted_agree_on_zeros_of_both_signs() {
+    let mut heavier = VehicleParams::default();
+    heavier.body.mass = 1600.0;
+    for (params, seed) in [(VehicleParams::default(), 21), (heavier, 22)] {
+        let car = Vehicle::new(params).unwrap();
+        let model = car.model();
+        assert!(model.has_native());
+        let mut ev = model.evaluator();
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let x0 = car.static_state(12.5);
+        let (n, m, ny) = (x0.len(), model.inputs().len(), model.outputs().len());
+        let mut pick = |typical: f64| match rng.random_range(0..4) {
+            0 => 0.0,
+            1 => -0.0,
+            2 => typical,
+            _ => rng.random_range(-2.0..2.0),
+        };
+        let same = |a: f64, b: f64| a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan());
+        let (mut a, mut b) = (vec![0.0; n.max(ny)], vec![0.0; n.max(ny)]);
+        for _ in 0..3000 {
+            let x: Vec<f64> = x0.iter().map(|v| pick(*v)).collect();
+            let u: Vec<f64> = (0..m).map(|_| pick(1.0)).collect();
+            ev.derivatives(0.0, &x, &u, &mut a[..n]);
+            ev.derivatives_interpreted(0.0, &x, &u, &mut b[..n]);
+            for k in 0..n {
+                assert!(
+                    same(a[k], b[k]),
+                    "{}: {} vs {}",
+                    model.states()[k].name,
+                    a[k],
+                    b[k]
+                );
+            }
+            ev.outputs(0.0, &x, &u, &mut a[..ny]);
+            ev.outputs_interpreted(0.0, &x, &u, &mut b[..ny]);
+            for k in 0..ny {
+                assert!(
+                    same(a[k], b[k]),
+                    "{}: {} vs {}",
+                    model.outputs()[k].name,
+                    a[k],
+                    b[k]
+                );
+            }
+        }
+    }
+}

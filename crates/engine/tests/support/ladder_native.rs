@@ -12,7 +12,6 @@ pub const FINGERPRINT: u64 = 0x0592d1eb73b5c5a2;
 pub fn derivatives(laws: &bondsim_engine::Laws<'_>, t: f64, x: &[f64], u: &[f64], out: &mut [f64]) {
     assert!(x.len() >= 2 && u.len() >= 0 && out.len() >= 2);
     let k: &[f64; 5] = laws.constants.try_into().expect("the tape's 5 constants");
-    let r0 = t;
     let r1 = x[0];
     let r2 = x[1];
     let r3 = k[2] + (((0.0_f64 + k[0] * r1) + (0.0_f64 + k[1] * r2)) + (0.0_f64 + 0.0_f64));
@@ -29,9 +28,6 @@ pub const OUTPUTS_FINGERPRINT: u64 = 0x0a7dbd82977bdce4;
 pub fn outputs(laws: &bondsim_engine::Laws<'_>, t: f64, x: &[f64], u: &[f64], out: &mut [f64]) {
     assert!(x.len() >= 2 && u.len() >= 0 && out.len() >= 0);
     let k: &[f64; 0] = laws.constants.try_into().expect("the tape's 0 constants");
-    let r0 = t;
-    let r1 = x[0];
-    let r2 = x[1];
 }
 
 /// This file's code, for `Model::with_native_code`.
