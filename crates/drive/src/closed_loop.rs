@@ -238,6 +238,11 @@ impl Feed for DriverFeed {
         self.profile.transition_within(ta, tb)
     }
 
+    fn constant_on(&self, ta: f64, tb: f64) -> bool {
+        // The follower's correction and the pedals are held over the tick.
+        self.profile.rate_constant_on(ta, tb)
+    }
+
     fn write_mean_inputs(&self, ta: f64, tb: f64, u: &mut [f64]) {
         // The profile's part exactly; the follower's correction and the
         // speed hold are held over the tick anyway.

@@ -396,6 +396,20 @@ impl SteerProfile {
         }
     }
 
+    /// Whether the rate [`SteerProfile::eval`]`(t, piece_time).1` is the
+    /// same, to the bit, for every `t` in `[ta, tb]` (an interval between
+    /// breakpoints) with `piece_time` its midpoint: always for none, ramps
+    /// and tables (a constant rate between breakpoints); for the others
+    /// where the rate does not vary ([`SteerProfile::rate_varies_on`]
+    /// false: before the start, after the end, a step outside its
+    /// transition), where it is zero.
+    pub fn rate_constant_on(&self, ta: f64, tb: f64) -> bool {
+        match self.kind {
+            Kind::None | Kind::Ramp { .. } | Kind::Table { .. } => true,
+            _ => !self.rate_varies_on(ta, tb),
+        }
+    }
+
     /// Whether a step's whole transition (or a whole ramp) lies within
     /// `[ta, tb]` (`tb > start`): then no pointwise evaluation inside the
     /// interval sees it, and only its mean rate integrates it.
@@ -718,6 +732,47 @@ mod tests {
         assert!(e.to_string().contains("steer.csv: line 3"), "{e}");
         let e = SteerProfile::table_from_csv("t,a\n0,0\n", "steer.csv").unwrap_err();
         assert_eq!(e, TableError::TooFewRows(1));
+    }
+
+    #[test]
+    fn a_rate_constant_on_a_piece_is_the_same_at_every_time_in_it() {
+        let profiles = [
+            SteerProfile::none(),
+            SteerProfile::ramp(0.7, 0.5, 1.0).unwrap(),
+            SteerProfile::step(0.5, 1.0, 0.05).unwrap(),
+            SteerProfile::sine(0.1, 0.5, 1.0).unwrap(),
+            SteerProfile::sine_with_dwell(1.0, 0.7, 0.5, 0.3).unwrap(),
+            SteerProfile::chirp(0.1, 0.1, 3.0, 1.0, 0.5).unwrap(),
+            SteerProfile::table(&[(0.5, 0.0), (1.0, 0.2), (2.0, -0.2)]).unwrap(),
+        ];
+        let mut constant = 0;
+        for p in &profiles {
+            // Pieces of 1 ms between the ticks, and the ones cut at the
+            // breakpoints.
+            let mut cuts: Vec<f64> = (0..=3000).map(|k| k as f64 * 1e-3).collect();
+            cuts.extend(p.breakpoints());
+            cuts.sort_by(f64::total_cmp);
+            cuts.dedup();
+            for w in cuts.windows(2) {
+                let (ta, tb) = (w[0], w[1]);
+                if !p.rate_constant_on(ta, tb) {
+                    continue;
+                }
+                constant += 1;
+                let mid = 0.5 * (ta + tb);
+                let r = p.eval(mid, mid).1;
+                for f in [0.0, 0.25, 0.5, 0.75, 1.0] {
+                    let t = ta + f * (tb - ta);
+                    assert_eq!(p.eval(t, mid).1.to_bits(), r.to_bits(), "{p:?} at {t}");
+                }
+            }
+        }
+        // Most pieces qualify (all of none, ramp, table; the others away
+        // from their motion).
+        assert!(constant > 15_000, "{constant}");
+        // While a sine runs, its rate does vary.
+        let s = &profiles[3];
+        assert!(!s.rate_constant_on(1.2, 1.201));
     }
 
     #[test]

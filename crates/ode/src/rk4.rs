@@ -134,24 +134,19 @@ impl Rk4 {
     }
 }
 
-/// Whether every entry of `x` is finite, without a branch per entry:
-/// `v * 0.0` is NaN exactly for an infinite or NaN `v` (else a zero), and
-/// a NaN survives any sum. Four independent sums let the loop use both
-/// lanes of an SSE register twice over.
+/// Whether every entry of `x` is finite, without a branch per entry: an
+/// entry is infinite or NaN exactly when its exponent field is all ones,
+/// that is when adding one to the field carries into the sign bit; the
+/// carries of all entries are OR-ed (integer lanes, so the loop runs two
+/// entries to an SSE register).
 #[inline]
 fn all_finite(x: &[f64]) -> bool {
-    let mut acc = [0.0f64; 4];
-    let mut chunks = x.chunks_exact(4);
-    for c in &mut chunks {
-        for (a, &v) in acc.iter_mut().zip(c) {
-            *a += v * 0.0;
-        }
-    }
-    let mut sum = (acc[0] + acc[1]) + (acc[2] + acc[3]);
-    for &v in chunks.remainder() {
-        sum += v * 0.0;
-    }
-    !sum.is_nan()
+    const EXPONENT: u64 = 0x7ff0_0000_0000_0000;
+    const ONE: u64 = 0x0010_0000_0000_0000;
+    let carry = x
+        .iter()
+        .fold(0u64, |acc, v| acc | ((v.to_bits() & EXPONENT) + ONE));
+    carry >> 63 == 0
 }
 
 impl Integrator for Rk4 {

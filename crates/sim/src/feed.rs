@@ -74,6 +74,15 @@ pub trait Feed: Send {
         false
     }
 
+    /// Whether [`Feed::write_inputs`]`(t, piece, u)` writes the same values,
+    /// to the bit, for every `t` in `[ta, tb]` (a piece between
+    /// breakpoints) when `piece` is the piece's midpoint: a driver's ramp,
+    /// a held value. The loop then writes them once per piece instead of
+    /// at every stage of the integrator. Default false.
+    fn constant_on(&self, _ta: f64, _tb: f64) -> bool {
+        false
+    }
+
     /// Writes into `u` the mean of its inputs over `[ta, tb]`: their exact
     /// integral over the interval divided by its length. Default: the
     /// inputs at the midpoint (exact for inputs linear in time).

@@ -274,6 +274,9 @@ pub struct Simulation<P: Plant> {
     breakpoints: Vec<f64>,
     /// Per feed: held at its mean over the current integration piece.
     feed_mean: Vec<bool>,
+    /// Per feed: its inputs are not written at each stage over the current
+    /// piece (held at their mean, or constant on it: [`Feed::constant_on`]).
+    feed_held: Vec<bool>,
     monitors: Vec<Box<dyn Monitor>>,
     controllers: Vec<Box<dyn Controller>>,
     /// Ticks between updates; 0 = only at t = 0.
@@ -550,6 +553,7 @@ impl<P: Plant> Simulation<P> {
             claimed,
             feeds,
             feed_mean: vec![false; n_feeds],
+            feed_held: vec![false; n_feeds],
             monitors: Vec::new(),
             feed_signals,
             breakpoints,
@@ -740,15 +744,23 @@ impl<P: Plant> Simulation<P> {
                 // mean over each step instead (their analytic integral),
                 // so the integrated inputs are exact at every step's end.
                 let mid = 0.5 * (ta + tb);
+                // A feed whose inputs are constant on the piece is written
+                // once, here, instead of at every stage.
                 let mut n_sub = 1usize;
                 let mut any_mean = false;
-                for (f, mean) in self.feeds.iter().zip(self.feed_mean.iter_mut()) {
+                let feeds = self.feeds.iter().zip(&mut self.feed_mean);
+                for ((f, mean), held) in feeds.zip(&mut self.feed_held) {
                     let hidden = f.hidden_within(ta, tb);
                     let varies = f.varies_on(ta, tb);
                     *mean = hidden || (varies && fixed_step.is_some());
                     any_mean |= *mean;
+                    *held = *mean;
                     if let (Some(h), true, false) = (fixed_step, varies, hidden) {
                         n_sub = n_sub.max(((tb - ta) / h).ceil().max(1.0) as usize);
+                    }
+                    if !*mean && f.constant_on(ta, tb) {
+                        f.write_inputs(mid, mid, &mut self.u);
+                        *held = true;
                     }
                 }
                 for j in 0..n_sub {
@@ -766,7 +778,7 @@ impl<P: Plant> Simulation<P> {
                         plant: &mut self.plant,
                         u: &mut self.u,
                         feeds: &self.feeds,
-                        held: &self.feed_mean,
+                        held: &self.feed_held,
                         piece: mid,
                         dim: self.x.len(),
                     };
