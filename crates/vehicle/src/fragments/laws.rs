@@ -8,11 +8,9 @@
 //! the generated vehicle code ([`crate::native`]) calls it directly and
 //! the compiler inlines it.
 
-use std::sync::Arc;
-
 use bondsim_engine::{RFieldFn, ResistorFn, SignalFn, StorageFn, VectorFn};
 
-use crate::tyre::{AnyTyre, Relaxation, TyreInput, TyreModel, regularised_speed};
+use crate::tyre::{ContactTyre, Relaxation, regularised_speed};
 
 /// Tyre vertical spring that carries no tension: N = kt max(q, 0), energy
 /// kt max(q, 0)^2 / 2 (q the tyre compression, m).
@@ -51,11 +49,18 @@ impl StorageFn for TyreSpringLaw {
 /// their common efforts are -F_L and -F_C, and the flows into the field are
 /// -v_s = v_l - Rw omega (port 1) and v_t (port 2). Modulation: [v_l, N]
 /// (m/s, N). When `tyre` is `None` the field takes no force.
+///
+/// The tyre is held by value with its nominal load ([`ContactTyre`]), so a
+/// call follows no pointer and repeats no division that depends only on
+/// the parameters; the forces are bit for bit the model's
+/// [`crate::tyre::TyreModel::forces`].
 #[derive(Debug, Clone)]
 pub struct TyreFieldLaw {
-    /// The tyre model, or `None` for the conservative variant.
-    pub tyre: Option<Arc<AnyTyre>>,
-    /// Nominal load N0 of this tyre, N.
+    /// The tyre at its nominal load, or `None` for the conservative
+    /// variant.
+    pub tyre: Option<ContactTyre>,
+    /// Nominal load N0 of this tyre, N (printed in [`RFieldFn::text`]; the
+    /// forces use `tyre`'s own).
     pub nominal_load: f64,
 }
 
@@ -65,18 +70,14 @@ impl RFieldFn for TyreFieldLaw {
     }
     #[inline]
     fn efforts(&self, flows: &[f64], m: &[f64], efforts: &mut [f64]) {
+        // One length check instead of one per index below.
+        assert!(flows.len() >= 2 && m.len() >= 2 && efforts.len() >= 2);
         let Some(tyre) = &self.tyre else {
             efforts[0] = 0.0;
             efforts[1] = 0.0;
             return;
         };
-        let f = tyre.forces(&TyreInput {
-            slip_velocity: -flows[0],
-            long_velocity: m[0],
-            lat_velocity: flows[1],
-            normal_force: m[1],
-            nominal_load: self.nominal_load,
-        });
+        let f = tyre.forces(-flows[0], m[0], flows[1], m[1]);
         efforts[0] = -f.long;
         efforts[1] = -f.lat;
     }
@@ -121,11 +122,13 @@ impl RFieldFn for TyreFieldLaw {
 /// the field takes no force.
 #[derive(Debug, Clone)]
 pub struct RelaxedTyreFieldLaw {
-    /// The steady tyre law, or `None` for the conservative variant.
-    pub tyre: Option<Arc<AnyTyre>>,
+    /// The steady tyre law at its nominal load, or `None` for the
+    /// conservative variant.
+    pub tyre: Option<ContactTyre>,
     /// The carcass model.
     pub relaxation: Relaxation,
-    /// Nominal load N0 of this tyre, N.
+    /// Nominal load N0 of this tyre, N (the carcass law's; the forces use
+    /// `tyre`'s own).
     pub nominal_load: f64,
 }
 
@@ -141,10 +144,14 @@ impl RFieldFn for RelaxedTyreFieldLaw {
             return;
         };
         let slips = self.relaxation.patch_slips((m[2], m[3]), (m[4], m[5]));
+        let input = self
+            .relaxation
+            .law_input(slips, m[0], m[1], self.nominal_load);
         let f = tyre.forces(
-            &self
-                .relaxation
-                .law_input(slips, m[0], m[1], self.nominal_load),
+            input.slip_velocity,
+            input.long_velocity,
+            input.lat_velocity,
+            input.normal_force,
         );
         efforts[0] = -f.long;
         efforts[1] = -f.lat;

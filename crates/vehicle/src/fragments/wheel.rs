@@ -10,7 +10,7 @@ use bondsim_engine::{BondGraph, BuildError, RFieldFn, ResistorLaw, StorageLaw};
 use super::FragmentOptions;
 use super::laws::{CarcassRates, RelaxedTyreFieldLaw, RollingResistanceLaw, SlipFn, TyreFieldLaw};
 use crate::params::{ROLLING_RESISTANCE_SPEED, VehicleParams};
-use crate::tyre::{AnyTyre, Relaxation};
+use crate::tyre::{AnyTyre, ContactTyre, Relaxation};
 
 /// The wheel fragment (see the [module table](super)).
 ///
@@ -118,7 +118,9 @@ pub fn wheel(
     let spin_torque = g.linear("spin_torque", "N m", &spin_torque_terms, 0.0)?;
     g.expose_signal("spin_torque", spin_torque)?;
 
-    let tyre_law = opts.tyre_forces.then(|| tyre.clone());
+    let tyre_law = opts
+        .tyre_forces
+        .then(|| ContactTyre::new(**tyre, nominal_load));
     let relaxation = Relaxation::new(p);
     let field_law: Arc<dyn RFieldFn> = if p.tyre.relaxation {
         Arc::new(RelaxedTyreFieldLaw {

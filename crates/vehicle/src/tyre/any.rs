@@ -1,6 +1,6 @@
 //! Choosing the tyre model named in the parameters.
 
-use super::{DugoffTyre, LinearTyre, PacejkaTyre, TyreForces, TyreInput, TyreModel};
+use super::{DugoffTyre, LinearTyre, PacejkaTyre, SlipGains, TyreForces, TyreInput, TyreModel};
 use crate::params::{TyreModelKind, VehicleParams};
 
 /// One of the three tyre models, dispatched statically with a `match`: the
@@ -26,16 +26,35 @@ impl AnyTyre {
             TyreModelKind::Dugoff => AnyTyre::Dugoff(DugoffTyre::new(params)),
         }
     }
+
+    /// The model's [`SlipGains`] at nominal load `nominal_load` (N).
+    #[inline]
+    pub fn gains(&self, nominal_load: f64) -> SlipGains {
+        match self {
+            AnyTyre::Linear(tyre) => tyre.gains(nominal_load),
+            AnyTyre::Pacejka(tyre) => tyre.gains(nominal_load),
+            AnyTyre::Dugoff(tyre) => tyre.gains(nominal_load),
+        }
+    }
+
+    /// The force with precomputed slip gains (`self.gains(N0)` for this
+    /// tyre's nominal load N0); `input.nominal_load` is not read. Bit for
+    /// bit [`TyreModel::forces`] when `gains` is
+    /// `self.gains(input.nominal_load)`.
+    #[inline]
+    pub fn forces_with(&self, input: &TyreInput, gains: SlipGains) -> TyreForces {
+        match self {
+            AnyTyre::Linear(tyre) => tyre.forces_with(input, gains),
+            AnyTyre::Pacejka(tyre) => tyre.forces_with(input, gains),
+            AnyTyre::Dugoff(tyre) => tyre.forces_with(input, gains),
+        }
+    }
 }
 
 impl TyreModel for AnyTyre {
     #[inline]
     fn forces(&self, input: &TyreInput) -> TyreForces {
-        match self {
-            AnyTyre::Linear(tyre) => tyre.forces(input),
-            AnyTyre::Pacejka(tyre) => tyre.forces(input),
-            AnyTyre::Dugoff(tyre) => tyre.forces(input),
-        }
+        self.forces_with(input, self.gains(input.nominal_load))
     }
 
     fn name(&self) -> &'static str {

@@ -1,7 +1,7 @@
 //! Dugoff's combined-slip tyre.
 
-use super::slip::{bounded_slips, nominal_load, normal_force};
-use super::{TyreForces, TyreInput, TyreModel};
+use super::slip::{bounded_slips, normal_force};
+use super::{SlipGains, TyreForces, TyreInput, TyreModel};
 use crate::params::VehicleParams;
 
 /// Dugoff's tyre law with combined slip, using the linear model's
@@ -48,17 +48,32 @@ impl DugoffTyre {
     }
 }
 
-impl TyreModel for DugoffTyre {
+impl DugoffTyre {
+    /// The slip gains at nominal load `nominal_load` (N, floored at
+    /// [`super::MIN_NOMINAL_LOAD`]): `long` = Sl, `lat` = -C_alpha / N0, the
+    /// linear forces per unit normal load per unit slip ratio and
+    /// tan(alpha).
     #[inline]
-    fn forces(&self, input: &TyreInput) -> TyreForces {
+    pub fn gains(&self, nominal_load: f64) -> SlipGains {
+        SlipGains {
+            long: self.slip_slope,
+            lat: -self.cornering_stiffness / super::slip::floored_nominal_load(nominal_load),
+        }
+    }
+
+    /// The force with the slip gains given ([`DugoffTyre::gains`] of this
+    /// tyre's nominal load); `input.nominal_load` is not read. Bit for bit
+    /// [`TyreModel::forces`] when `gains` is `self.gains(input.nominal_load)`.
+    #[inline]
+    pub fn forces_with(&self, input: &TyreInput, gains: SlipGains) -> TyreForces {
         let n = normal_force(input);
         if n == 0.0 {
             return TyreForces::ZERO;
         }
         let (s, tan_alpha) = bounded_slips(input, self.regularisation_speed);
         // Linear forces per unit normal load.
-        let long = self.slip_slope * s;
-        let lat = -self.cornering_stiffness / nominal_load(input) * tan_alpha;
+        let long = gains.long * s;
+        let lat = gains.lat * tan_alpha;
         let linear = long.hypot(lat);
         if linear == 0.0 {
             return TyreForces::ZERO;
@@ -75,6 +90,13 @@ impl TyreModel for DugoffTyre {
             long: long * f * n,
             lat: lat * f * n,
         }
+    }
+}
+
+impl TyreModel for DugoffTyre {
+    #[inline]
+    fn forces(&self, input: &TyreInput) -> TyreForces {
+        self.forces_with(input, self.gains(input.nominal_load))
     }
 
     fn name(&self) -> &'static str {

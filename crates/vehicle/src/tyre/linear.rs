@@ -1,7 +1,7 @@
 //! The paper's linear tyre law, limited to the friction circle.
 
-use super::slip::{bounded_slips, nominal_load, normal_force};
-use super::{TyreForces, TyreInput, TyreModel};
+use super::slip::{bounded_slips, normal_force};
+use super::{SlipGains, TyreForces, TyreInput, TyreModel};
 use crate::params::VehicleParams;
 
 /// The paper's tyre law (eqs. 2-5), the default model:
@@ -64,19 +64,31 @@ impl LinearTyre {
             ..Self::new(params)
         }
     }
-}
 
-impl TyreModel for LinearTyre {
+    /// The slip gains at nominal load `nominal_load` (N, floored at
+    /// [`super::MIN_NOMINAL_LOAD`]): `long` = Sl, `lat` = -C_alpha / N0, the
+    /// forces per unit normal load per unit slip ratio and slip angle.
     #[inline]
-    fn forces(&self, input: &TyreInput) -> TyreForces {
+    pub fn gains(&self, nominal_load: f64) -> SlipGains {
+        SlipGains {
+            long: self.slip_slope,
+            lat: -self.cornering_stiffness / super::slip::floored_nominal_load(nominal_load),
+        }
+    }
+
+    /// The force with the slip gains given ([`LinearTyre::gains`] of this
+    /// tyre's nominal load); `input.nominal_load` is not read. Bit for bit
+    /// [`TyreModel::forces`] when `gains` is `self.gains(input.nominal_load)`.
+    #[inline]
+    pub fn forces_with(&self, input: &TyreInput, gains: SlipGains) -> TyreForces {
         let n = normal_force(input);
         if n == 0.0 {
             return TyreForces::ZERO;
         }
         let (s, alpha) = bounded_slips(input, self.regularisation_speed);
         // Forces per unit normal load.
-        let mut long = self.slip_slope * s;
-        let mut lat = -self.cornering_stiffness / nominal_load(input) * alpha;
+        let mut long = gains.long * s;
+        let mut lat = gains.lat * alpha;
         // Compare squares first: the square root is only needed on the
         // friction circle (the forces per unit load are bounded by the slip
         // bound, so the squares cannot overflow).
@@ -90,6 +102,13 @@ impl TyreModel for LinearTyre {
             long: long * n,
             lat: lat * n,
         }
+    }
+}
+
+impl TyreModel for LinearTyre {
+    #[inline]
+    fn forces(&self, input: &TyreInput) -> TyreForces {
+        self.forces_with(input, self.gains(input.nominal_load))
     }
 
     fn name(&self) -> &'static str {

@@ -21,9 +21,13 @@
 //! [`TyreModel::forces`] is on the hot path of the vehicle's derivative:
 //! implementations allocate nothing and dispatch nothing dynamically. Use
 //! [`AnyTyre`] for static dispatch over the three models, or
-//! [`tyre_model_from_params`] for a boxed trait object.
+//! [`tyre_model_from_params`] for a boxed trait object. [`ContactTyre`] is
+//! one tyre of the vehicle: the model stored by value with the divisions
+//! that depend only on its nominal load ([`SlipGains`]) done once, giving
+//! the same bits as [`TyreModel::forces`].
 
 mod any;
+mod contact;
 mod dugoff;
 mod linear;
 mod pacejka;
@@ -34,6 +38,7 @@ mod slip;
 mod tests;
 
 pub use any::{AnyTyre, tyre_model_from_params};
+pub use contact::ContactTyre;
 pub use dugoff::DugoffTyre;
 pub use linear::LinearTyre;
 pub use pacejka::{PacejkaTyre, magic_formula};
@@ -60,6 +65,20 @@ pub struct TyreInput {
     /// cornering stiffness is quoted. Values below [`MIN_NOMINAL_LOAD`] are
     /// treated as that.
     pub nominal_load: f64,
+}
+
+/// The factors a tyre model multiplies the slip ratio s and the slip angle
+/// (or tan(alpha)) by, fixed by its parameters and the tyre's nominal load
+/// N0, so they can be computed once per tyre instead of at every call. What
+/// they are is model-specific: Sl and -C_alpha / N0 (forces per unit normal
+/// load) for [`LinearTyre`] and [`DugoffTyre`], the stiffness factors B_x and
+/// B_y (per unit slip) for [`PacejkaTyre`]. Made by each model's `gains`.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct SlipGains {
+    /// Factor on the slip ratio s.
+    pub long: f64,
+    /// Factor on the slip angle alpha (tan(alpha)).
+    pub lat: f64,
 }
 
 /// Horizontal force of the road on the vehicle at one contact patch, wheel

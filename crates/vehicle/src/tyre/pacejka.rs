@@ -1,7 +1,7 @@
 //! The Magic Formula tyre with combined slip.
 
-use super::slip::{bounded_slips, nominal_load, normal_force};
-use super::{TyreForces, TyreInput, TyreModel};
+use super::slip::{bounded_slips, normal_force};
+use super::{SlipGains, TyreForces, TyreInput, TyreModel};
 use crate::params::VehicleParams;
 
 /// Upper bound on the Magic Formula's argument; atan is pi/2 to within
@@ -83,20 +83,37 @@ impl PacejkaTyre {
     /// tan(alpha), at nominal load `nominal_load` (N).
     pub fn lat_stiffness_factor(&self, nominal_load: f64) -> f64 {
         self.cornering_stiffness
-            / (nominal_load.max(super::MIN_NOMINAL_LOAD) * self.lat_shape * self.road_friction)
+            / (super::slip::floored_nominal_load(nominal_load)
+                * self.lat_shape
+                * self.road_friction)
     }
 }
 
-impl TyreModel for PacejkaTyre {
+impl PacejkaTyre {
+    /// The slip gains at nominal load `nominal_load` (N): `long` = B_x,
+    /// `lat` = B_y ([`PacejkaTyre::long_stiffness_factor`],
+    /// [`PacejkaTyre::lat_stiffness_factor`]), which turn the slip ratio and
+    /// tan(alpha) into the normalised slips n_x and n_y.
     #[inline]
-    fn forces(&self, input: &TyreInput) -> TyreForces {
+    pub fn gains(&self, nominal_load: f64) -> SlipGains {
+        SlipGains {
+            long: self.long_stiffness_factor(),
+            lat: self.lat_stiffness_factor(nominal_load),
+        }
+    }
+
+    /// The force with the slip gains given ([`PacejkaTyre::gains`] of this
+    /// tyre's nominal load); `input.nominal_load` is not read. Bit for bit
+    /// [`TyreModel::forces`] when `gains` is `self.gains(input.nominal_load)`.
+    #[inline]
+    pub fn forces_with(&self, input: &TyreInput, gains: SlipGains) -> TyreForces {
         let n = normal_force(input);
         if n == 0.0 {
             return TyreForces::ZERO;
         }
         let (s, tan_alpha) = bounded_slips(input, self.regularisation_speed);
-        let n_x = self.long_stiffness_factor() * s;
-        let n_y = self.lat_stiffness_factor(nominal_load(input)) * tan_alpha;
+        let n_x = gains.long * s;
+        let n_y = gains.lat * tan_alpha;
         let sigma = n_x.hypot(n_y);
         if sigma == 0.0 {
             return TyreForces::ZERO;
@@ -108,6 +125,13 @@ impl TyreModel for PacejkaTyre {
             long: peak * long * (n_x / sigma),
             lat: -peak * lat * (n_y / sigma),
         }
+    }
+}
+
+impl TyreModel for PacejkaTyre {
+    #[inline]
+    fn forces(&self, input: &TyreInput) -> TyreForces {
+        self.forces_with(input, self.gains(input.nominal_load))
     }
 
     fn name(&self) -> &'static str {

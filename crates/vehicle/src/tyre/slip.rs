@@ -83,8 +83,9 @@ pub(crate) fn normal_force(input: &TyreInput) -> f64 {
     input.normal_force.max(0.0)
 }
 
-/// The nominal load to divide by, N, at least [`MIN_NOMINAL_LOAD`].
+/// The nominal load to divide by, N: `nominal_load` (N), at least
+/// [`MIN_NOMINAL_LOAD`].
 #[inline]
-pub(crate) fn nominal_load(input: &TyreInput) -> f64 {
-    input.nominal_load.max(MIN_NOMINAL_LOAD)
+pub(crate) fn floored_nominal_load(nominal_load: f64) -> f64 {
+    nominal_load.max(MIN_NOMINAL_LOAD)
 }

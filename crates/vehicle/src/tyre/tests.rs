@@ -55,8 +55,56 @@ prop_compose! {
     }
 }
 
+/// The linear law exactly as it was written before its per-tyre gains were
+/// factored out ([`ContactTyre`]): -C_alpha / N0 divided at every call. The
+/// refactored law must give these bits, not merely close values.
+fn linear_law_as_written(t: &LinearTyre, input: &TyreInput) -> TyreForces {
+    let n = input.normal_force.max(0.0);
+    if n == 0.0 {
+        return TyreForces::ZERO;
+    }
+    let d = regularised_speed(input.long_velocity, t.regularisation_speed);
+    let largest = input.slip_velocity.abs().max(input.lat_velocity.abs());
+    let (s, alpha) = if largest > MAX_SLIP * d {
+        let scale = MAX_SLIP / largest;
+        (input.slip_velocity * scale, input.lat_velocity * scale)
+    } else {
+        (input.slip_velocity / d, input.lat_velocity / d)
+    };
+    let mut long = t.slip_slope * s;
+    let mut lat = -t.cornering_stiffness / input.nominal_load.max(MIN_NOMINAL_LOAD) * alpha;
+    let squared = long * long + lat * lat;
+    if t.friction_cap && squared > t.road_friction * t.road_friction {
+        let scale = t.road_friction / squared.sqrt();
+        long *= scale;
+        lat *= scale;
+    }
+    TyreForces {
+        long: long * n,
+        lat: lat * n,
+    }
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(2000))]
+
+    #[test]
+    fn contact_tyre_gives_the_models_bits(input in tyre_input(), mu in 0.05..1.5f64) {
+        let mut all = models(mu);
+        all.push(AnyTyre::from_params(&params_with(TyreModelKind::LinearUncapped, mu)));
+        for model in all {
+            let tyre = ContactTyre::new(model, input.nominal_load);
+            let got = tyre.forces(input.slip_velocity, input.long_velocity, input.lat_velocity, input.normal_force);
+            let want = model.forces(&input);
+            prop_assert_eq!(got.long.to_bits(), want.long.to_bits(), "{} {:?}", model.name(), input);
+            prop_assert_eq!(got.lat.to_bits(), want.lat.to_bits(), "{} {:?}", model.name(), input);
+            if let AnyTyre::Linear(linear) = model {
+                let paper = linear_law_as_written(&linear, &input);
+                prop_assert_eq!(got.long.to_bits(), paper.long.to_bits(), "{:?}", input);
+                prop_assert_eq!(got.lat.to_bits(), paper.lat.to_bits(), "{:?}", input);
+            }
+        }
+    }
 
     #[test]
     fn forces_are_finite(input in tyre_input(), mu in 0.05..1.5f64) {
