@@ -103,3 +103,65 @@ fn steer_control_paper_attitude_coupling_matches_the_golden_before_the_fix() {
         &golden("steer_control_paper.csv"),
     );
 }
+
+/// The largest deviation of `scenario`'s trace from the CSV `expected`,
+/// each value's |got - want| divided by the largest |want| of its column
+/// (so values near a zero crossing are not judged by their own tiny
+/// magnitude). Same columns and rows are required.
+fn deviation(scenario: &Path, expected: &Path) -> f64 {
+    let trace = simulation_from_file(scenario)
+        .unwrap_or_else(|e| panic!("{}: {e}", scenario.display()))
+        .run(|_| {})
+        .unwrap();
+    let mut got = Vec::new();
+    trace.write_csv(&mut got).unwrap();
+    let got = String::from_utf8(got).unwrap();
+    let want = std::fs::read_to_string(expected).unwrap();
+    let rows = |text: &str| -> (String, Vec<Vec<f64>>) {
+        let mut lines = text.lines();
+        let header = lines.next().unwrap().to_string();
+        let values = lines
+            .map(|l| l.split(',').map(|v| v.parse::<f64>().unwrap()).collect())
+            .collect();
+        (header, values)
+    };
+    let (got_header, got) = rows(&got);
+    let (want_header, want) = rows(&want);
+    assert_eq!(got_header, want_header, "{}", expected.display());
+    assert_eq!(got.len(), want.len(), "{}", expected.display());
+    let columns = want_header.split(',').count();
+    let scale: Vec<f64> = (0..columns)
+        .map(|j| want.iter().map(|r| r[j].abs()).fold(0.0, f64::max))
+        .collect();
+    let mut worst: f64 = 0.0;
+    for (g, w) in got.iter().zip(&want) {
+        for j in 0..columns {
+            let d = (g[j] - w[j]).abs();
+            if d > 0.0 {
+                worst = worst.max(d / scale[j]);
+            }
+        }
+    }
+    worst
+}
+
+/// The switch from glibc's sin/cos/atan2 to the `libm` crate's (issue 9,
+/// session 5) moved the results by rounding only: the three demo cases stay
+/// within 1e-11 of each column's largest magnitude of the traces made
+/// before it with glibc (`golden/glibc_sincos/`, the goldens of the commit
+/// before, copied; measured 1.1e-12 at most). A change that moves results
+/// on purpose makes this fail: then delete this test and that folder (see
+/// `tests/golden/README.md`).
+#[test]
+fn demo_cases_are_within_rounding_of_the_glibc_sincos_traces() {
+    for case in ["uncontrolled", "steer_control", "brake_control"] {
+        let d = deviation(
+            &root().join(format!("scenarios/{case}.toml")),
+            &golden(&format!("glibc_sincos/{case}.csv")),
+        );
+        assert!(
+            d <= 1e-11,
+            "{case}: deviation {d:e} of a column's largest magnitude from the glibc trace"
+        );
+    }
+}

@@ -267,7 +267,18 @@ pub trait VectorFn: Any + Send + Sync {
     }
 }
 
-/// sin and cos of one angle, from one `sin_cos` call: outputs [sin, cos].
+/// sin and cos of one angle, from one call: outputs [sin, cos].
+///
+/// Computed by the `libm` crate (musl's `sincos` in pure Rust), not by
+/// `f64::sin_cos` (the platform's libm): on x86-64 Linux glibc chooses an
+/// FMA or a non-FMA code path by CPU, so its results can differ in the last
+/// bit between machines, and it saves and restores the MXCSR rounding mode
+/// at every call. musl's is correct to within 1 ulp (it and glibc disagree
+/// by at most 1 ulp), gives the same bits on every x86-64, and took 0.6x
+/// the time (21 vs 33 ns at |x| < 0.05, 30 vs 49 ns at |x| < 4; 72 vs 113
+/// instructions) in a micro-benchmark (docs/performance.md, issue 9
+/// session 5). The default vehicle calls it twice per derivative and once
+/// per output evaluation.
 ///
 /// ```
 /// use bondsim_engine::{SinCos, VectorFn};
@@ -284,7 +295,7 @@ impl VectorFn for SinCos {
     }
     #[inline]
     fn eval(&self, args: &[f64], out: &mut [f64]) {
-        let (s, c) = args[0].sin_cos();
+        let (s, c) = libm::sincos(args[0]);
         out[0] = s;
         out[1] = c;
     }
@@ -370,5 +381,42 @@ impl<F: Fn(f64, &[f64]) -> f64 + Send + Sync + 'static> ResistorFn for ClosureRe
         } else {
             format!("\\mathrm{{{name}}}\\left({arg}; {}\\right)", m.join(", "))
         }
+    }
+}
+
+#[cfg(test)]
+mod sin_cos_tests {
+    use super::*;
+
+    /// The distance in units in the last place between two finite doubles
+    /// of the same sign.
+    fn ulps(a: f64, b: f64) -> u64 {
+        (a.to_bits() as i64 - b.to_bits() as i64).unsigned_abs()
+    }
+
+    /// libm's sin and cos stay within 1 ulp of the platform's over the
+    /// angles a vehicle meets (steer and yaw angles, several turns), and
+    /// keep the identities the model relies on.
+    #[test]
+    fn sin_cos_is_within_one_ulp_of_the_platform() {
+        let mut out = [0.0; 2];
+        for i in -20_000..=20_000 {
+            let x = i as f64 * 1.37e-3;
+            SinCos.eval(&[x], &mut out);
+            let (s, c) = x.sin_cos();
+            if s != 0.0 {
+                assert!(
+                    s.signum() == out[0].signum() && ulps(s, out[0]) <= 1,
+                    "sin({x})"
+                );
+            }
+            assert!(
+                c.signum() == out[1].signum() && ulps(c, out[1]) <= 1,
+                "cos({x})"
+            );
+            assert!((out[0] * out[0] + out[1] * out[1] - 1.0).abs() < 4.0 * f64::EPSILON);
+        }
+        SinCos.eval(&[-0.0], &mut out);
+        assert!(out[0] == 0.0 && out[0].is_sign_negative() && out[1] == 1.0);
     }
 }

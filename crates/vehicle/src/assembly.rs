@@ -212,7 +212,8 @@ pub fn vehicle_graph(p: &VehicleParams, opts: FragmentOptions) -> Result<BondGra
         "attitude.sideslip",
         "rad",
         &[v, u],
-        Arc::new(ClosureFn::new("atan2", |a: &[f64]| a[0].atan2(a[1]))),
+        // libm's atan2: the same bits on every x86-64 (see SinCos).
+        Arc::new(ClosureFn::new("atan2", |a: &[f64]| libm::atan2(a[0], a[1]))),
     )?;
 
     let mut top: Vec<(String, &str, SignalId)> = vec![

@@ -356,7 +356,9 @@ pub struct RollingResistanceLaw {
 impl ResistorFn for RollingResistanceLaw {
     #[inline]
     fn effort(&self, omega: f64, m: &[f64]) -> f64 {
-        self.coefficient * m[0].max(0.0) * (omega / self.speed).tanh()
+        // libm's tanh: the same bits on every x86-64 (glibc's tanh calls
+        // its expm1, which picks an FMA or a non-FMA path by CPU).
+        self.coefficient * m[0].max(0.0) * libm::tanh(omega / self.speed)
     }
     fn text(&self, arg: &str, m: &[String]) -> String {
         format!(

@@ -17,8 +17,10 @@ const MAX_ARGUMENT: f64 = 1e15;
 #[inline]
 pub fn magic_formula(x: f64, shape: f64, curvature: f64) -> f64 {
     let x = x.min(MAX_ARGUMENT);
-    let inner = (1.0 - curvature) * x + curvature * x.atan();
-    (shape * inner.atan()).sin()
+    // libm's atan and sin (musl's, pure Rust): the same bits on every
+    // x86-64, where glibc's pick an FMA or a non-FMA path by CPU.
+    let inner = (1.0 - curvature) * x + curvature * libm::atan(x);
+    libm::sin(shape * libm::atan(inner))
 }
 
 /// The Magic Formula (Pacejka) tyre with combined slip.
