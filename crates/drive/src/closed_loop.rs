@@ -30,7 +30,7 @@ use crate::controller::NeutralSteer;
 use crate::driver::SteerProfile;
 use crate::geometry::VehicleGeometry;
 use crate::path_follower::PathFollower;
-use crate::road::{Road, Track};
+use crate::road::Road;
 use crate::scenario::ScenarioParts;
 use crate::speed::Longitudinal;
 
@@ -290,8 +290,13 @@ impl Feed for DriverFeed {
 #[derive(Debug, Clone)]
 pub struct RoadFeed {
     road: Road,
-    /// Per corner fl, fr, rl, rr: plant input, track, offset from the cg \[m\].
-    wheels: [(usize, Track, f64); 4],
+    /// Plant input per corner fl, fr, rl, rr; the left wheels (fl, rl) run
+    /// on the left track.
+    inputs: [usize; 4],
+    /// Offsets of the front and rear axles from the cg along the road
+    /// \[m\]: `a`, `-b`.
+    front: f64,
+    rear: f64,
     speed_out: usize,
     /// Distance of the cg along the road at the last tick \[m\].
     s: f64,
@@ -313,23 +318,11 @@ impl RoadFeed {
     /// The road `road` under a vehicle with dimensions `geometry`.
     pub fn new(road: Road, geometry: &VehicleGeometry) -> Result<Self, ParamError> {
         geometry.validate()?;
-        let mut wheels = [(0, Track::Left, 0.0); 4];
-        for (c, w) in wheels.iter_mut().enumerate() {
-            let track = if c % 2 == 0 {
-                Track::Left
-            } else {
-                Track::Right
-            };
-            let offset = if c < 2 {
-                geometry.front_axle
-            } else {
-                -geometry.rear_axle
-            };
-            *w = (0, track, offset);
-        }
         Ok(Self {
             road,
-            wheels,
+            inputs: [0; 4],
+            front: geometry.front_axle,
+            rear: -geometry.rear_axle,
             speed_out: 0,
             s: 0.0,
             speed: 0.0,
@@ -351,10 +344,10 @@ impl Feed for RoadFeed {
 
     fn bind(&mut self, plant: PlantSignals<'_>) -> Result<Vec<usize>, SetupError> {
         let mut claimed = Vec::with_capacity(4);
-        for (w, corner) in self.wheels.iter_mut().zip(crate::CORNERS) {
+        for (j, corner) in self.inputs.iter_mut().zip(crate::CORNERS) {
             let name = format!("road_velocity_{corner}");
-            w.0 = index_of(plant.inputs, &name, SignalKind::Input, "road")?;
-            claimed.push(w.0);
+            *j = index_of(plant.inputs, &name, SignalKind::Input, "road")?;
+            claimed.push(*j);
         }
         self.speed_out = index_of(plant.outputs, "u", SignalKind::Output, "road")?;
         Ok(claimed)
@@ -365,14 +358,15 @@ impl Feed for RoadFeed {
         let s = self.s + self.speed * (t - self.t_tick);
         let (s_last, mut slopes) = self.last.get();
         if s.to_bits() != s_last.to_bits() {
-            for (k, &(_, track, offset)) in self.wheels.iter().enumerate() {
-                slopes[k] = self.road.slope(track, s + offset);
-            }
+            // An axle's two wheels share the distance, so the table index.
+            let [fl, fr] = self.road.slopes(s + self.front);
+            let [rl, rr] = self.road.slopes(s + self.rear);
+            slopes = [fl, fr, rl, rr];
             self.last.set((s, slopes));
         }
         // The same product as `Road::velocity`.
-        for (k, &(j, _, _)) in self.wheels.iter().enumerate() {
-            u[j] = self.speed * slopes[k];
+        for (&j, slope) in self.inputs.iter().zip(slopes) {
+            u[j] = self.speed * slope;
         }
     }
 

@@ -205,12 +205,48 @@ struct RandomRoad {
     ds: f64,
     /// `1 / ds` \[1/m\].
     inv_ds: f64,
+    /// The last table interval's end, `n - 1`, in table points \[-\] (both
+    /// tracks' tables have `n` points).
+    u_end: f64,
     tab_left: Tabulation,
     tab_right: Tabulation,
     slope_left: SlopeTable,
     slope_right: SlopeTable,
     /// RMS of the slope \[-\].
     rms_slope: f64,
+}
+
+impl RandomRoad {
+    /// The table interval `j` holding `s` \[m\] and the fraction `f` in
+    /// `[0, 1)` of the way through it; `None` outside the table.
+    #[inline]
+    fn cell(&self, s: f64) -> Option<(usize, f64)> {
+        let u = (s - self.s0) * self.inv_ds;
+        if u >= 0.0 && u < self.u_end {
+            // In range (`u_end` < 5e7), so the plain (non-saturating) i64
+            // conversion is exact, and back to f64 it is `u` truncated,
+            // one instruction each way.
+            let j = u as i64;
+            Some((j as usize, u - j as f64))
+        } else {
+            None
+        }
+    }
+
+    /// Both tracks' exact slopes, off the table: out of line, so that the
+    /// lookup inlines into its caller.
+    #[cold]
+    #[inline(never)]
+    fn exact_slopes(&self, s: f64) -> [f64; 2] {
+        [slope(&self.left, s), slope(&self.right, s)]
+    }
+
+    /// The linear interpolation in interval `j` at fraction `f`.
+    #[inline]
+    fn interpolate(&self, table: &SlopeTable, tab: &Tabulation, j: usize, f: f64) -> f64 {
+        let (a, b) = table.pair(tab, self.s0, self.ds, j);
+        a + f * (b - a)
+    }
 }
 
 fn profile(waves: &[Wave], s: f64) -> f64 {
@@ -347,7 +383,33 @@ impl Tabulation {
 /// `out[i] = sum over waves of -ak sin(k (anchor + i h) + phase)`, `h` the
 /// waves' level spacing, by rotating each wave's phasor from its exact
 /// value at `anchor`; each point's terms are subtracted in wave order.
+///
+/// On a CPU with AVX the same kernel is compiled a second time for it
+/// (four lanes a register instead of two) and chosen at run time. The
+/// kernel has only separate IEEE multiplications, additions and
+/// subtractions (AVX, not FMA, is enabled: a fused multiply-add would
+/// round once instead of twice), so both give the same bits (test
+/// `avx_and_baseline_kernels_give_the_same_bits`).
 fn rotate(waves: &[LevelWave], anchor: f64, out: &mut [f64]) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx") {
+        // SAFETY: the CPU has AVX, the only feature `rotate_avx` enables.
+        unsafe { rotate_avx(waves, anchor, out) };
+        return;
+    }
+    rotate_kernel(waves, anchor, out);
+}
+
+/// [`rotate_kernel`] compiled for AVX.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+fn rotate_avx(waves: &[LevelWave], anchor: f64, out: &mut [f64]) {
+    rotate_kernel(waves, anchor, out);
+}
+
+/// The body of [`rotate`], inlined into each target's copy.
+#[inline(always)]
+fn rotate_kernel(waves: &[LevelWave], anchor: f64, out: &mut [f64]) {
     out.fill(0.0);
     let mut chunks = waves.chunks_exact(LANES);
     for group in &mut chunks {
@@ -386,6 +448,23 @@ fn rotate(waves: &[LevelWave], anchor: f64, out: &mut [f64]) {
     }
 }
 
+/// One block of a slope table: fine points `b BLOCK ..= b BLOCK + BLOCK`,
+/// filled once, then read only.
+#[derive(Debug)]
+struct Block {
+    filled: OnceLock<()>,
+    values: [AtomicU64; BLOCK + 1],
+}
+
+impl Block {
+    fn empty() -> Self {
+        Self {
+            filled: OnceLock::new(),
+            values: std::array::from_fn(|_| AtomicU64::new(0)),
+        }
+    }
+}
+
 /// The slope table of one track over `n` points from `s0` at spacing `ds`,
 /// filled a block at a time when the car first needs it: a run pays only
 /// for the road it drives over, not for the margin of the table. Each
@@ -397,20 +476,23 @@ fn rotate(waves: &[LevelWave], anchor: f64, out: &mut [f64]) {
 #[derive(Debug)]
 struct SlopeTable {
     n: usize,
-    values: Vec<AtomicU64>,
-    filled: Vec<OnceLock<()>>,
+    blocks: Box<[Block]>,
 }
 
 impl Clone for SlopeTable {
     fn clone(&self) -> Self {
         Self {
             n: self.n,
-            values: self
-                .values
+            blocks: self
+                .blocks
                 .iter()
-                .map(|v| AtomicU64::new(v.load(Ordering::Relaxed)))
+                .map(|b| Block {
+                    filled: b.filled.clone(),
+                    values: std::array::from_fn(|i| {
+                        AtomicU64::new(b.values[i].load(Ordering::Relaxed))
+                    }),
+                })
                 .collect(),
-            filled: self.filled.clone(),
         }
     }
 }
@@ -420,30 +502,38 @@ impl SlopeTable {
         let blocks = (n - 1).div_ceil(BLOCK);
         Self {
             n,
-            values: (0..blocks * (BLOCK + 1))
-                .map(|_| AtomicU64::new(0))
-                .collect(),
-            filled: (0..blocks).map(|_| OnceLock::new()).collect(),
+            blocks: (0..blocks).map(|_| Block::empty()).collect(),
         }
     }
 
-    /// Table values `j` and `j + 1`, `j + 1 < n`.
+    /// Table values `j` and `j + 1`, `j + 1 < n`. The lookup of every
+    /// evaluation of the vehicle: a filled block costs one flag load and
+    /// two value loads; the fill is out of line.
     #[inline]
     fn pair(&self, tab: &Tabulation, s0: f64, ds: f64, j: usize) -> (f64, f64) {
-        let b = j / BLOCK;
-        let base = b * (BLOCK + 1);
-        self.filled[b].get_or_init(|| {
+        let block = &self.blocks[j / BLOCK];
+        if block.filled.get().is_none() {
+            Self::fill(block, tab, s0, ds, j / BLOCK);
+        }
+        // `i + 1 <= BLOCK`: no bounds check.
+        let i = j % BLOCK;
+        (
+            f64::from_bits(block.values[i].load(Ordering::Relaxed)),
+            f64::from_bits(block.values[i + 1].load(Ordering::Relaxed)),
+        )
+    }
+
+    /// Fills block `b` unless another thread did (or does) so first.
+    #[cold]
+    #[inline(never)]
+    fn fill(block: &Block, tab: &Tabulation, s0: f64, ds: f64, b: usize) {
+        block.filled.get_or_init(|| {
             let mut buf = [0.0; BLOCK + 1];
             tab.block(s0, ds, b * BLOCK, &mut buf);
-            for (slot, v) in self.values[base..base + BLOCK + 1].iter().zip(&buf) {
+            for (slot, v) in block.values.iter().zip(&buf) {
                 slot.store(v.to_bits(), Ordering::Relaxed);
             }
         });
-        let i = base + (j - b * BLOCK);
-        (
-            f64::from_bits(self.values[i].load(Ordering::Relaxed)),
-            f64::from_bits(self.values[i + 1].load(Ordering::Relaxed)),
-        )
     }
 }
 
@@ -559,6 +649,7 @@ impl Road {
                 s0: start,
                 ds,
                 inv_ds: 1.0 / ds,
+                u_end: (n_pts - 1) as f64,
                 slope_left,
                 slope_right,
                 rms_slope: (gd0 * unit_slope_var).sqrt(),
@@ -597,16 +688,26 @@ impl Road {
             Track::Left => (&r.slope_left, &r.tab_left, &r.left),
             Track::Right => (&r.slope_right, &r.tab_right, &r.right),
         };
-        let u = (s - r.s0) * r.inv_ds;
-        if u >= 0.0 && u < (table.n - 1) as f64 {
-            // In range, so the plain (non-saturating) i64 conversion is
-            // exact: one instruction instead of the checks of `as usize`.
-            let j = u as i64 as usize;
-            let f = u - j as f64;
-            let (a, b) = table.pair(tab, r.s0, r.ds, j);
-            a + f * (b - a)
-        } else {
-            slope(waves, s)
+        match r.cell(s) {
+            Some((j, f)) => r.interpolate(table, tab, j, f),
+            None => slope(waves, s),
+        }
+    }
+
+    /// The slopes `dz/ds` \[-\] of the left and right tracks at the same
+    /// distance `s` \[m\], bit for bit `[slope(Left, s), slope(Right, s)]`;
+    /// a wheel pair (an axle) shares the index arithmetic. Allocation-free.
+    #[inline]
+    pub fn slopes(&self, s: f64) -> [f64; 2] {
+        let Some(r) = &self.random else {
+            return [0.0; 2];
+        };
+        match r.cell(s) {
+            Some((j, f)) => [
+                r.interpolate(&r.slope_left, &r.tab_left, j, f),
+                r.interpolate(&r.slope_right, &r.tab_right, j, f),
+            ],
+            None => r.exact_slopes(s),
         }
     }
 
@@ -701,6 +802,75 @@ mod tests {
                 assert_eq!(road.slope(track, sq), a + f * (b - a));
             }
         }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn avx_and_baseline_kernels_give_the_same_bits() {
+        if !std::arch::is_x86_feature_detected!("avx") {
+            eprintln!("no AVX on this CPU: only the baseline kernel runs");
+            return;
+        }
+        // Every level of two roads (512 waves on the right track with a
+        // correlation), so full groups of eight, remainders and the long
+        // and short grids; 7 components leave only a remainder.
+        for (seed, rho, components) in [(11, 0.4, 256), (12, 0.0, 7)] {
+            let p = RandomRoadParams {
+                seed,
+                correlation: rho,
+                components,
+                ..Default::default()
+            };
+            let road = Road::random(&p, -3.0, 80.0).unwrap();
+            let r = road.random.as_ref().unwrap();
+            let mut compared = 0;
+            for tab in [&r.tab_left, &r.tab_right] {
+                for (l, waves) in tab.levels.iter().enumerate() {
+                    for (anchor, n) in [(-3.0, 1025), (37.21, 517), (80.5, 3)] {
+                        let mut base = vec![0.0; n];
+                        let mut avx = vec![1.0; n];
+                        rotate_kernel(waves, anchor, &mut base);
+                        // SAFETY: the CPU has AVX (checked above).
+                        unsafe { rotate_avx(waves, anchor, &mut avx) };
+                        for (i, (x, y)) in base.iter().zip(&avx).enumerate() {
+                            assert_eq!(x.to_bits(), y.to_bits(), "level {l}, point {i}");
+                        }
+                        compared += usize::from(!waves.is_empty()) * n;
+                    }
+                }
+            }
+            assert!(compared > 2000, "{compared}");
+        }
+    }
+
+    #[test]
+    fn both_tracks_at_once_are_each_track_alone() {
+        let p = RandomRoadParams {
+            seed: 9,
+            correlation: 0.5,
+            ..Default::default()
+        };
+        let (start, end) = (-2.5, 40.0);
+        let road = Road::random(&p, start, end).unwrap();
+        // Inside, at the table's ends and past them (exact sums).
+        let mut points: Vec<f64> = (0..3000)
+            .map(|j| start - 0.3 + j as f64 * 0.01471)
+            .collect();
+        points.extend([
+            start,
+            start + 1e-12,
+            end,
+            end + 0.015,
+            end + 0.02,
+            -1e300,
+            1e300,
+        ]);
+        for s in points {
+            let [l, r] = road.slopes(s);
+            assert_eq!(l.to_bits(), road.slope(Track::Left, s).to_bits(), "s {s}");
+            assert_eq!(r.to_bits(), road.slope(Track::Right, s).to_bits(), "s {s}");
+        }
+        assert_eq!(Road::smooth().slopes(3.0), [0.0, 0.0]);
     }
 
     #[test]
