@@ -384,9 +384,9 @@ impl Tabulation {
 /// waves' level spacing, by rotating each wave's phasor from its exact
 /// value at `anchor`; each point's terms are subtracted in wave order.
 ///
-/// On a CPU with AVX the same kernel is compiled a second time for it
-/// (four lanes a register instead of two) and chosen at run time. The
-/// kernel has only separate IEEE multiplications, additions and
+/// On a CPU with AVX an AVX kernel with the same arithmetic (four lanes a
+/// register instead of two, about half the instructions) is chosen at run
+/// time. Both have only separate IEEE multiplications, additions and
 /// subtractions (AVX, not FMA, is enabled: a fused multiply-add would
 /// round once instead of twice), so both give the same bits (test
 /// `avx_and_baseline_kernels_give_the_same_bits`).
@@ -400,11 +400,124 @@ fn rotate(waves: &[LevelWave], anchor: f64, out: &mut [f64]) {
     rotate_kernel(waves, anchor, out);
 }
 
-/// [`rotate_kernel`] compiled for AVX.
+/// [`rotate_kernel`] for AVX, four waves a register, with the same
+/// operations in the same order: each wave's phasor follows the same
+/// recurrence, each product `ak s` is one multiplication, and each point
+/// subtracts its terms in wave order. Only the layout differs: four points
+/// are stepped, their products transposed (wave by point), and the four
+/// points' sums subtracted from together. Separate multiplications and
+/// additions only (AVX, not FMA), so the bits equal the baseline kernel's.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx")]
 fn rotate_avx(waves: &[LevelWave], anchor: f64, out: &mut [f64]) {
-    rotate_kernel(waves, anchor, out);
+    use std::arch::x86_64::{
+        __m256d, _mm256_add_pd, _mm256_mul_pd, _mm256_permute2f128_pd, _mm256_sub_pd,
+        _mm256_unpackhi_pd, _mm256_unpacklo_pd,
+    };
+
+    /// Four lanes from `x[..4]`.
+    #[target_feature(enable = "avx")]
+    #[inline]
+    fn load(x: &[f64]) -> __m256d {
+        let x: &[f64; 4] = x[..4].try_into().expect("four lanes");
+        // SAFETY: `x` is four readable f64; unaligned loads are allowed.
+        unsafe { std::arch::x86_64::_mm256_loadu_pd(x.as_ptr()) }
+    }
+    /// The four lanes of `v` into `x[..4]`.
+    #[target_feature(enable = "avx")]
+    #[inline]
+    fn store(x: &mut [f64], v: __m256d) {
+        let x: &mut [f64; 4] = (&mut x[..4]).try_into().expect("four lanes");
+        // SAFETY: `x` is four writable f64; unaligned stores are allowed.
+        unsafe { std::arch::x86_64::_mm256_storeu_pd(x.as_mut_ptr(), v) }
+    }
+    /// Rows `r[p]` (lanes: waves) to columns (lanes: points).
+    #[target_feature(enable = "avx")]
+    #[inline]
+    fn transpose(r: [__m256d; 4]) -> [__m256d; 4] {
+        let t0 = _mm256_unpacklo_pd(r[0], r[1]);
+        let t1 = _mm256_unpackhi_pd(r[0], r[1]);
+        let t2 = _mm256_unpacklo_pd(r[2], r[3]);
+        let t3 = _mm256_unpackhi_pd(r[2], r[3]);
+        [
+            _mm256_permute2f128_pd::<0x20>(t0, t2),
+            _mm256_permute2f128_pd::<0x20>(t1, t3),
+            _mm256_permute2f128_pd::<0x31>(t0, t2),
+            _mm256_permute2f128_pd::<0x31>(t1, t3),
+        ]
+    }
+
+    // A group is two registers.
+    const { assert!(LANES == 8) };
+    out.fill(0.0);
+    let mut chunks = waves.chunks_exact(LANES);
+    for group in &mut chunks {
+        let mut ak = [0.0; LANES];
+        let mut s = [0.0; LANES];
+        let mut c = [0.0; LANES];
+        let mut sd = [0.0; LANES];
+        let mut cd = [0.0; LANES];
+        for (i, w) in group.iter().enumerate() {
+            ak[i] = w.ak;
+            (sd[i], cd[i]) = (w.sd, w.cd);
+            (s[i], c[i]) = (w.k * anchor + w.phase).sin_cos();
+        }
+        // Waves 0..4 and 4..8 of the group.
+        let (ak0, ak1) = (load(&ak[..4]), load(&ak[4..]));
+        let (sd0, sd1) = (load(&sd[..4]), load(&sd[4..]));
+        let (cd0, cd1) = (load(&cd[..4]), load(&cd[4..]));
+        let (mut s0, mut s1) = (load(&s[..4]), load(&s[4..]));
+        let (mut c0, mut c1) = (load(&c[..4]), load(&c[4..]));
+        let mut quads = out.chunks_exact_mut(4);
+        for q in &mut quads {
+            let mut t0 = [s0; 4];
+            let mut t1 = [s1; 4];
+            for p in 0..4 {
+                t0[p] = _mm256_mul_pd(ak0, s0);
+                t1[p] = _mm256_mul_pd(ak1, s1);
+                let n0 = _mm256_add_pd(_mm256_mul_pd(s0, cd0), _mm256_mul_pd(c0, sd0));
+                let n1 = _mm256_add_pd(_mm256_mul_pd(s1, cd1), _mm256_mul_pd(c1, sd1));
+                c0 = _mm256_sub_pd(_mm256_mul_pd(c0, cd0), _mm256_mul_pd(s0, sd0));
+                c1 = _mm256_sub_pd(_mm256_mul_pd(c1, cd1), _mm256_mul_pd(s1, sd1));
+                s0 = n0;
+                s1 = n1;
+            }
+            // Written out: an iterator here is not unrolled and goes
+            // through memory.
+            let [u0, u1, u2, u3] = transpose(t0);
+            let mut acc = _mm256_sub_pd(load(q), u0);
+            acc = _mm256_sub_pd(acc, u1);
+            acc = _mm256_sub_pd(acc, u2);
+            acc = _mm256_sub_pd(acc, u3);
+            let [u4, u5, u6, u7] = transpose(t1);
+            acc = _mm256_sub_pd(acc, u4);
+            acc = _mm256_sub_pd(acc, u5);
+            acc = _mm256_sub_pd(acc, u6);
+            acc = _mm256_sub_pd(acc, u7);
+            store(q, acc);
+        }
+        // The last points (fewer than four) as the baseline kernel does.
+        let rest = quads.into_remainder();
+        if !rest.is_empty() {
+            store(&mut s[..4], s0);
+            store(&mut s[4..], s1);
+            store(&mut c[..4], c0);
+            store(&mut c[4..], c1);
+            for v in rest.iter_mut() {
+                let mut acc = *v;
+                for i in 0..LANES {
+                    acc -= ak[i] * s[i];
+                }
+                *v = acc;
+                for i in 0..LANES {
+                    let s_new = s[i] * cd[i] + c[i] * sd[i];
+                    c[i] = c[i] * cd[i] - s[i] * sd[i];
+                    s[i] = s_new;
+                }
+            }
+        }
+    }
+    rotate_rest(chunks.remainder(), anchor, out);
 }
 
 /// The body of [`rotate`], inlined into each target's copy.
@@ -436,7 +549,13 @@ fn rotate_kernel(waves: &[LevelWave], anchor: f64, out: &mut [f64]) {
             }
         }
     }
-    for w in chunks.remainder() {
+    rotate_rest(chunks.remainder(), anchor, out);
+}
+
+/// The waves after the last group of [`LANES`], one at a time.
+#[inline(always)]
+fn rotate_rest(waves: &[LevelWave], anchor: f64, out: &mut [f64]) {
+    for w in waves {
         let (sd, cd) = (w.sd, w.cd);
         let (mut s, mut c) = (w.k * anchor + w.phase).sin_cos();
         for v in out.iter_mut() {
@@ -826,7 +945,7 @@ mod tests {
             let mut compared = 0;
             for tab in [&r.tab_left, &r.tab_right] {
                 for (l, waves) in tab.levels.iter().enumerate() {
-                    for (anchor, n) in [(-3.0, 1025), (37.21, 517), (80.5, 3)] {
+                    for (anchor, n) in [(-3.0, 1025), (37.21, 518), (80.5, 3), (12.0, 4)] {
                         let mut base = vec![0.0; n];
                         let mut avx = vec![1.0; n];
                         rotate_kernel(waves, anchor, &mut base);
