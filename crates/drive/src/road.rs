@@ -816,7 +816,9 @@ impl Road {
     /// The slopes `dz/ds` \[-\] of the left and right tracks at the same
     /// distance `s` \[m\], bit for bit `[slope(Left, s), slope(Right, s)]`;
     /// a wheel pair (an axle) shares the index arithmetic. Allocation-free.
-    #[inline]
+    // Always inlined: called, it returns the pair through memory, and the
+    // caller's 16-byte reload of two 8-byte stores stalls.
+    #[inline(always)]
     pub fn slopes(&self, s: f64) -> [f64; 2] {
         let Some(r) = &self.random else {
             return [0.0; 2];
