@@ -303,6 +303,85 @@ fn resume_and_merge_refuse_special_and_huge_folder_files() {
     }
 }
 
+/// A results folder written before results.csv had its `warnings` column
+/// (session 4), met by `--resume` and `sweep merge`. Before, both said only
+/// that the header did not match (or differed), not which column, why or
+/// what to do.
+#[test]
+fn an_older_results_folder_is_explained_on_resume_and_merge() {
+    let tmp = Tmp::new("old-header");
+    let sweep = small_sweep(&tmp, "[10.0, 11.0]");
+    let (old, new) = (tmp.arg("old"), tmp.arg("new"));
+    for dir in [&old, &new] {
+        let o = bondsim(&["sweep", &sweep, "--out", dir, "--no-figures"]);
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
+    // What an older bondsim wrote: no `warnings` column (4th of 5).
+    let csv = std::fs::read_to_string(format!("{old}/results.csv")).unwrap();
+    let older: String = csv
+        .lines()
+        .map(|l| {
+            let mut f: Vec<&str> = l.split(',').collect();
+            assert_eq!(f.len(), 5, "{l}");
+            f.remove(3);
+            f.join(",") + "\n"
+        })
+        .collect();
+    assert!(older.starts_with("run,initial.speed,final_speed,status\n"));
+    std::fs::write(format!("{old}/results.csv"), &older).unwrap();
+
+    let o = bondsim(&["sweep", &sweep, "--out", &old, "--resume", "--no-figures"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert_eq!(
+        stderr(&o).trim_end(),
+        format!(
+            "error: {old}/results.csv: the header does not have the expected columns: it lacks `warnings`. \
+             It has: run, initial.speed, final_speed, status; \
+             this sweep writes: run, initial.speed, final_speed, warnings, status. \
+             The folder was probably written by an older bondsim, from before results.csv had its `warnings` column; \
+             use --force to start afresh in this folder (its rows are replaced), or run the sweep into a new folder (--out NEW_DIR)."
+        )
+    );
+    // The folder is left as it was.
+    assert_eq!(
+        std::fs::read_to_string(format!("{old}/results.csv")).unwrap(),
+        older
+    );
+
+    let merged = tmp.arg("merged");
+    let o = bondsim(&["sweep", "merge", &new, &old, "--out", &merged]);
+    assert_eq!(o.status.code(), Some(1));
+    let e = stderr(&o);
+    assert!(
+        e.starts_with(&format!(
+            "error: {old}/results.csv: the header does not have the expected columns: it lacks `warnings`. \
+             It has: run, initial.speed, final_speed, status; \
+             {new}/results.csv has: run, initial.speed, final_speed, warnings, status. \
+             {old}/results.csv was probably written by an older bondsim"
+        )) && e.contains("--shard K/N --out DIR --force`), then merge."),
+        "{e}"
+    );
+    // Either order names the older folder.
+    let o = bondsim(&["sweep", "merge", &old, &new, "--out", &merged]);
+    let e = stderr(&o);
+    assert!(
+        e.contains("it has `warnings` in addition")
+            && e.contains(&format!(
+                "{old}/results.csv was probably written by an older bondsim"
+            )),
+        "{e}"
+    );
+    assert!(!std::path::Path::new(&merged).join("results.csv").exists());
+
+    // What the message says to do works.
+    let o = bondsim(&["sweep", &sweep, "--out", &old, "--force", "--no-figures"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(
+        std::fs::read_to_string(format!("{old}/results.csv")).unwrap(),
+        csv
+    );
+}
+
 /// A sweep records each run's warnings (issue 11: before, `bondsim run`
 /// printed them but a sweep's runs kept none): a `warnings` column in
 /// results.csv and a count with the most frequent ones in summary.md.

@@ -71,6 +71,21 @@ pub enum SweepError {
         /// What is wrong.
         message: String,
     },
+    /// A `results.csv` read back (by `--resume` or `sweep merge`) has other
+    /// columns than the table it is to be joined with: written by another
+    /// bondsim (the `warnings` column came in after the first sweeps).
+    #[error("{path}: {}", header_message(path, found, expected, against.as_deref()))]
+    Header {
+        /// The `results.csv` read back.
+        path: String,
+        /// Its columns.
+        found: Vec<String>,
+        /// The columns it should have.
+        expected: Vec<String>,
+        /// `None` on `--resume` (the columns are this sweep's); on `sweep
+        /// merge` the first folder's `results.csv`, whose columns they are.
+        against: Option<String>,
+    },
     /// The worker threads could not be started or failed.
     #[error("{0}")]
     Threads(String),
@@ -87,6 +102,73 @@ impl SweepError {
             source,
         }
     }
+}
+
+/// The message of [`SweepError::Header`] for the table `path`: which
+/// columns are missing, which are extra, both headers, the likely cause
+/// and what to do.
+fn header_message(
+    path: &str,
+    found: &[String],
+    expected: &[String],
+    against: Option<&str>,
+) -> String {
+    use crate::results::WARNINGS_COLUMN;
+    let quoted = |cols: &[&String]| {
+        cols.iter()
+            .map(|c| format!("`{c}`"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let missing: Vec<&String> = expected.iter().filter(|c| !found.contains(c)).collect();
+    let extra: Vec<&String> = found.iter().filter(|c| !expected.contains(c)).collect();
+    let mut diff = Vec::new();
+    if !missing.is_empty() {
+        diff.push(format!("it lacks {}", quoted(&missing)));
+    }
+    if !extra.is_empty() {
+        diff.push(format!("it has {} in addition", quoted(&extra)));
+    }
+    if diff.is_empty() {
+        diff.push("its columns are in another order".into());
+    }
+    let lacks_warnings = missing.iter().any(|c| c.as_str() == WARNINGS_COLUMN);
+    let older =
+        format!("an older bondsim, from before results.csv had its `{WARNINGS_COLUMN}` column");
+    let (whose, cause) = match against {
+        None if lacks_warnings => (
+            "this sweep writes".to_string(),
+            format!("The folder was probably written by {older}"),
+        ),
+        None => (
+            "this sweep writes".to_string(),
+            "The folder was probably written by another bondsim version".to_string(),
+        ),
+        Some(first) => {
+            let cause = if lacks_warnings {
+                format!("{path} was probably written by {older}")
+            } else if extra.iter().any(|c| c.as_str() == WARNINGS_COLUMN) {
+                format!("{first} was probably written by {older}")
+            } else {
+                "The two folders were probably written by different bondsim versions".to_string()
+            };
+            (format!("{first} has"), cause)
+        }
+    };
+    let todo = match against {
+        None => {
+            "use --force to start afresh in this folder (its rows are replaced), or run the sweep into a new folder (--out NEW_DIR)"
+        }
+        Some(_) => {
+            "run the older folder's shard again with this bondsim (`bondsim sweep FILE --shard K/N --out DIR --force`), then merge"
+        }
+    };
+    format!(
+        "the header does not have the expected columns: {}. It has: {}; {whose}: {}. {cause}; {todo}.",
+        diff.join(" and "),
+        found.join(", "),
+        expected.join(", ")
+    )
 }
 
 /// 1-based line of byte offset `pos` in `text`.

@@ -100,11 +100,12 @@ pub fn merge(dirs: &[PathBuf], out: &Path, force: bool) -> Result<MergeReport, S
                     )));
                 }
                 if *h0 != table.header {
-                    return Err(SweepError::Merge(format!(
-                        "{}: the header of results.csv differs from {}'s",
-                        dir.display(),
-                        dir0.display()
-                    )));
+                    return Err(SweepError::Header {
+                        path: dir.join(RESULTS_FILE).display().to_string(),
+                        found: table.header,
+                        expected: h0.clone(),
+                        against: Some(dir0.join(RESULTS_FILE).display().to_string()),
+                    });
                 }
             }
         }

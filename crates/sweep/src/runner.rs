@@ -671,9 +671,11 @@ impl Sweep {
             }
             let table = ResultsTable::read(&results)?;
             if table.header != header {
-                return Err(SweepError::Results {
+                return Err(SweepError::Header {
                     path: results.display().to_string(),
-                    message: "the header does not match the sweep's axes and metrics".into(),
+                    found: table.header,
+                    expected: header,
+                    against: None,
                 });
             }
             for &run in table.rows.keys() {
