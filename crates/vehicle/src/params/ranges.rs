@@ -116,12 +116,22 @@ pub struct RangeWarning {
     pub unit: &'static str,
 }
 
+/// ` N/m` after a number, nothing for a dimensionless key (unit `1`), so
+/// that `0.03 is outside` has no double space.
+pub(crate) fn unit_suffix(unit: &str) -> String {
+    if unit == "1" || unit.is_empty() {
+        String::new()
+    } else {
+        format!(" {unit}")
+    }
+}
+
 impl fmt::Display for RangeWarning {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let unit = if self.unit == "1" { "" } else { self.unit };
+        let unit = unit_suffix(self.unit);
         write!(
             f,
-            "vehicle `{}` = {} {unit} is outside the plausible range [{}, {}] {unit} of a road vehicle; the results may be outside the model's validity",
+            "vehicle `{}` = {}{unit} is outside the plausible range [{}, {}]{unit} of a road vehicle; the results may be outside the model's validity",
             self.key, self.value, self.lo, self.hi
         )
     }
@@ -173,5 +183,29 @@ mod tests {
             "{}",
             w[0]
         );
+    }
+
+    /// A dimensionless key's warning and error have no double space
+    /// (before: `= 1.7  is outside the plausible range [0.05, 1.5]  of`).
+    #[test]
+    fn dimensionless_values_read_without_a_gap() {
+        let p = VehicleParams::from_toml_str("[tyre]\nroad_friction = 1.7\n", "v.toml").unwrap();
+        assert_eq!(
+            p.warnings()[0].to_string(),
+            "vehicle `tyre.road_friction` = 1.7 is outside the plausible range [0.05, 1.5] of a road vehicle; the results may be outside the model's validity"
+        );
+        let p = VehicleParams::from_toml_str("[wheel]\nradius = 0.7\n", "v.toml").unwrap();
+        assert_eq!(
+            p.warnings()[0].to_string(),
+            "vehicle `wheel.radius` = 0.7 m is outside the plausible range [0.2, 0.6] m of a road vehicle; the results may be outside the model's validity"
+        );
+        let e = VehicleParams::from_toml_str("[tyre]\nslip_slope = 1e6\n", "v.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("must lie within [0.002, 50000] (plausible range [2, 50])"),
+            "{e}"
+        );
+        assert!(!e.contains("  ") && !e.contains(" )"), "{e}");
     }
 }

@@ -112,12 +112,12 @@ impl Field {
             // possible.
             && !(self.rule == Rule::NonNegative && self.value == 0.0)
         {
-            let unit = if self.unit == "1" { "" } else { self.unit };
+            let unit = super::ranges::unit_suffix(self.unit);
             return Err(out_of_range(
                 self.key,
                 self.value,
                 format!(
-                    "cannot be a road vehicle's: must lie within [{lo}, {hi}] {unit} (plausible range [{plo}, {phi}] {unit})"
+                    "cannot be a road vehicle's: must lie within [{lo}, {hi}]{unit} (plausible range [{plo}, {phi}]{unit})"
                 ),
             ));
         }
