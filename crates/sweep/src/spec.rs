@@ -252,17 +252,22 @@ impl SweepSpec {
     /// scenario path.
     pub fn parse_str(text: &str, path: &Path) -> Result<Self, SweepError> {
         let file = path.display().to_string();
-        let raw: RawFile = toml::from_str(text).map_err(|e| SweepError::Parse {
-            // Each line of the parser's message cut to a readable length: it
-            // quotes the offending line, which may be megabytes long.
-            file: file.clone(),
-            message: e
-                .to_string()
-                .trim_end()
-                .lines()
-                .map(|l| bondsim_engine::source::short(l).into_owned())
-                .collect::<Vec<_>>()
-                .join("\n"),
+        let raw: RawFile = toml::from_str(text).map_err(|e| {
+            // A wrong type, an unknown or a missing key: named by line and
+            // dotted key, in the sweep file's terms.
+            wrong_type::spec_error(&file, text, &e).unwrap_or_else(|| SweepError::Parse {
+                // A syntax error. Each line of the parser's message cut to a
+                // readable length: it quotes the offending line, which may
+                // be megabytes long.
+                file: file.clone(),
+                message: e
+                    .to_string()
+                    .trim_end()
+                    .lines()
+                    .map(|l| bondsim_engine::source::short(l).into_owned())
+                    .collect::<Vec<_>>()
+                    .join("\n"),
+            })
         })?;
         let cx = Cx { file: &file, text };
         let s = raw.sweep;
@@ -694,6 +699,8 @@ fn parse_axis(
     };
     Ok(Axis { key, kind, line })
 }
+
+mod wrong_type;
 
 #[cfg(test)]
 mod tests;

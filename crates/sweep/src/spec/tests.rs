@@ -81,7 +81,7 @@ fn errors_name_file_line_and_key() {
         ),
         (
             "[sweep]\nscenario = \"s.toml\"\nsampels = 3\n".to_string(),
-            "unknown field `sampels`",
+            "sw.toml:3: `sweep.sampels`: unknown key `sampels`, expected one of `scenario`",
         ),
         (
             "[sweep]\nsamples = 3\n".to_string(),
@@ -92,6 +92,77 @@ fn errors_name_file_line_and_key() {
         let e = err(&text);
         assert!(e.contains(want), "want {want:?}\n got {e}\nfor\n{text}");
     }
+}
+
+/// A value of the wrong type: before, only the parser's "expected a
+/// sequence" or "expected struct RawRange", without the key.
+#[test]
+fn wrong_types_name_the_key_and_what_it_takes() {
+    let axis = "[[sweep.axis]]\nkey = \"initial.speed\"\n";
+    let cases = [
+        (
+            format!("{HEAD}{axis}values = 3.0\n"),
+            "sw.toml:6: `sweep.axis[1].values`: expected a list of values, e.g. `values = [10.0, 15.0, 20.0]` or `values = [\"steer\", \"brake\"]` (one value is a list of one: `values = [3.0]`), found `3.0` (a number)",
+        ),
+        (
+            format!("{HEAD}{axis}range = \"a\"\n"),
+            "sw.toml:6: `sweep.axis[1].range`: expected a table of `from`, `to` and `count`, e.g. `range = { from = 10.0, to = 25.0, count = 4 }`, found `\"a\"` (a string)",
+        ),
+        (
+            format!("{HEAD}{axis}distribution = 5\n"),
+            "sw.toml:6: `sweep.axis[1].distribution`: expected a table with `kind` and its parameters, e.g. `distribution = { kind = \"uniform\", low = 0.4, high = 1.0 }`, found `5` (an integer)",
+        ),
+        (
+            format!(
+                "{HEAD}[[sweep.axis]]\nkey = \"a.b\"\nvalues = [1]\n{axis}range = {{ from = 1.0, to = \"x\", count = 3 }}\n"
+            ),
+            "sw.toml:9: `sweep.axis[2].range.to`: expected a number, e.g. `to = 25.0`, found `\"x\"` (a string)",
+        ),
+        (
+            format!("{HEAD}{axis}[sweep.axis.range]\nfrom = 1.0\nto = 2.0\ncount = 2.5\n"),
+            "sw.toml:9: `sweep.axis[1].range.count`: expected an integer number of levels, e.g. `count = 4`, found `2.5` (a number)",
+        ),
+        (
+            format!("{HEAD}{axis}distribution = {{ kind = 1 }}\n"),
+            "sw.toml:6: `sweep.axis[1].distribution.kind`: expected \"uniform\", \"normal\"",
+        ),
+        (
+            format!("{HEAD}[[sweep.axis]]\nkey = 3\nvalues = [1]\n"),
+            "sw.toml:5: `sweep.axis[1].key`: expected a dotted scenario key as a string, e.g. `key = \"initial.speed\"`, found `3` (an integer)",
+        ),
+        (
+            format!("{HEAD}{axis}range = {{ from = 1.0, count = 3 }}\n"),
+            "sw.toml:6: `sweep.axis[1].range`: missing key `to`",
+        ),
+        (
+            format!("{HEAD}{axis}valuse = [1.0]\n"),
+            "sw.toml:6: `sweep.axis[1].valuse`: unknown key `valuse`, expected one of `key`, `values`, `range`, `distribution`",
+        ),
+        (
+            "[sweep]\nscenario = \"s.toml\"\nsamples = \"10\"\n".to_string(),
+            "sw.toml:3: `sweep.samples`: expected an integer number of runs, e.g. `samples = 100`, found `\"10\"` (a string)",
+        ),
+        (
+            "[sweep]\nscenario = \"s.toml\"\nmetrics = \"final_speed\"\n".to_string(),
+            "sw.toml:3: `sweep.metrics`: expected a list of metric names, e.g. `metrics = [\"yaw_ratio\", \"final_speed\"]`, found `\"final_speed\"` (a string)",
+        ),
+        (
+            "[sweep]\nscenario = \"s.toml\"\nmetrics = [\"a\", 2]\n".to_string(),
+            "sw.toml:3: `sweep.metrics[2]`: expected a metric name as a string, e.g. `\"final_speed\"`, found `2` (an integer)",
+        ),
+        (
+            "[sweep]\nscenario = \"s.toml\"\naxis = 3\n".to_string(),
+            "sw.toml:3: `sweep.axis`: expected axes as `[[sweep.axis]]` tables",
+        ),
+    ];
+    for (text, want) in cases {
+        let e = err(&text);
+        assert!(e.starts_with(want), "want {want:?}\n got {e}\nfor\n{text}");
+        assert!(!e.contains("Raw"), "{e}");
+    }
+    // A syntax error keeps the parser's message, with line and column.
+    let e = err("[sweep]\nscenario = \n");
+    assert!(e.starts_with("sw.toml: TOML parse error at line 2"), "{e}");
 }
 
 #[test]
