@@ -428,3 +428,65 @@ fn a_non_empty_output_folder_needs_force() {
 fn scratch(name: &str) -> std::path::PathBuf {
     scratch_in("simulate", name)
 }
+
+/// An initial state too large for the model (issue 9, session 5): before,
+/// "state became non-finite at t = 0 s", without the state or its value.
+/// With `L.p` = 1e308 Wb the current L.p / L (L = 0.5 H) is 2e308, beyond
+/// the largest f64, before any step.
+#[test]
+fn an_initial_state_too_large_is_named_with_its_value() {
+    let rlc = example("rlc.toml");
+    for integrator in ["dopri5", "rk4", "implicit"] {
+        let (_, o) = simulate(
+            "huge_init",
+            &[
+                &rlc,
+                "--init",
+                "L.p=1e308",
+                "--integrator",
+                integrator,
+                "--duration",
+                "0.1",
+            ],
+        );
+        assert_eq!(o.status.code(), Some(1), "{integrator}");
+        assert_eq!(
+            stderr(&o).trim_end(),
+            format!(
+                "error: {rlc} (`initial.L.p` from command line): the simulation failed: \
+                 the initial state `L.p` = 1e308 Wb is too large for the model to evaluate: \
+                 a quantity computed from it (a flow p / m, an effort q / C or k q, a power) \
+                 exceeds the largest floating-point number (1.8e308), so the derivatives are \
+                 not finite before the first step (d(L.p)/dt = -inf at t = 0 s; with `L.p` = 0 \
+                 they are); start from a smaller initial value of `L.p`"
+            ),
+            "{integrator}"
+        );
+    }
+    // From a run file, named with its key; two huge values at once.
+    let dir = scratch("huge_init_run");
+    std::fs::create_dir_all(&dir).unwrap();
+    let run = dir.join("run.toml");
+    std::fs::write(
+        &run,
+        "[sim]\nduration = 0.1\n[initial]\n\"L.p\" = -1e308\n\"C.q\" = 1e308\n",
+    )
+    .unwrap();
+    let run = run.display().to_string();
+    let (_, o) = simulate("huge_init", &[&rlc, "--run", &run]);
+    assert_eq!(o.status.code(), Some(1));
+    let e = stderr(&o);
+    assert!(
+        e.starts_with(&format!(
+            "error: {rlc} (initial values from {run}): the simulation failed: the initial state \
+             (`L.p` = -1e308, `C.q` = 1e308) is too large for the model to evaluate"
+        )),
+        "{e}"
+    );
+    // Large but evaluable: runs.
+    let (_, o) = simulate(
+        "huge_init",
+        &[&rlc, "--init", "L.p=1e100", "--duration", "0.1"],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+}

@@ -220,3 +220,143 @@ pub fn list(names: &[String]) -> String {
         names.join(", ")
     }
 }
+
+/// The plant's derivatives are not finite at the initial state: the run
+/// cannot take its first step. Found by [`non_finite_start`] when the
+/// integrator fails in the first tick.
+///
+/// Before, this was "state became non-finite at t = 0 s", which named
+/// neither the state nor its value: with `L.p = 1e308` in a series RLC, the
+/// current `i = L.p / L` (L = 0.5 H) is 2e308, beyond the largest `f64`
+/// (1.8e308), so `d(C.q)/dt` is infinite before anything is integrated.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NonFiniteStart {
+    /// The first state whose derivative is not finite.
+    pub derivative: String,
+    /// That derivative's value (`inf`, `-inf` or NaN), in its unit per s.
+    pub derivative_value: f64,
+    /// The initial value that causes it: with this state at 0 (the others
+    /// as given) every derivative is finite. `None` when no single state
+    /// does.
+    pub culprit: Option<(String, f64)>,
+    /// The unit of the culprit (empty: not known).
+    pub unit: String,
+    /// The non-zero initial values, `(state, value)`, at most 5, when no
+    /// single one is the cause.
+    pub nonzero: Vec<(String, f64)>,
+}
+
+/// Above this magnitude \[in the state's unit\] an initial value that
+/// makes the derivatives overflow is called too large; below it the model
+/// is singular there (a division by zero, a law's pole).
+const HUGE: f64 = 1e100;
+
+impl std::fmt::Display for NonFiniteStart {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let num = |v: f64| short_number(v.to_string());
+        let d = format!(
+            "d({})/dt = {} at t = 0 s",
+            self.derivative,
+            num(self.derivative_value)
+        );
+        let unit = if self.unit.is_empty() || self.unit == "1" {
+            String::new()
+        } else {
+            format!(" {}", self.unit)
+        };
+        match &self.culprit {
+            Some((name, v)) if v.abs() >= HUGE => write!(
+                f,
+                "the initial state `{name}` = {}{unit} is too large for the model to evaluate: \
+                 a quantity computed from it (a flow p / m, an effort q / C or k q, a power) exceeds \
+                 the largest floating-point number (1.8e308), so the derivatives are not finite \
+                 before the first step ({d}; with `{name}` = 0 they are); start from a smaller \
+                 initial value of `{name}`",
+                num(*v)
+            ),
+            Some((name, v)) => write!(
+                f,
+                "the model cannot be evaluated at the initial state `{name}` = {}{unit}: its \
+                 derivatives are not finite there ({d}; with `{name}` = 0 they are), a division \
+                 by zero or a pole of one of its laws; start from another initial value of `{name}`",
+                num(*v)
+            ),
+            None if self.nonzero.iter().any(|(_, v)| v.abs() >= HUGE) => write!(
+                f,
+                "the initial state ({}) is too large for the model to evaluate: its derivatives \
+                 are not finite before the first step ({d}; setting any one of these values to 0 \
+                 is not enough), a quantity computed from them exceeds the largest floating-point \
+                 number (1.8e308); start from smaller initial values",
+                self.nonzero
+                    .iter()
+                    .map(|(n, v)| format!("`{n}` = {}", num(*v)))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+            None => {
+                let given = if self.nonzero.is_empty() {
+                    "every state is 0".to_string()
+                } else {
+                    self.nonzero
+                        .iter()
+                        .map(|(n, v)| format!("`{n}` = {}", num(*v)))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                };
+                write!(
+                    f,
+                    "the model cannot be evaluated at the initial state ({given}): its derivatives \
+                     are not finite before the first step ({d}), and no single initial value is \
+                     the cause; check the initial values and the model's parameters"
+                )
+            }
+        }
+    }
+}
+
+impl std::error::Error for NonFiniteStart {}
+
+/// Why `plant`'s derivatives at `(t, x0, u)` are not finite, or `None` if
+/// they are. Evaluates them once, then once more per non-zero state with
+/// that state set to 0 (largest magnitude first) to find the initial value
+/// that causes it. Allocates: for error paths only.
+pub fn non_finite_start<P: crate::plant::Plant + ?Sized>(
+    plant: &mut P,
+    t: f64,
+    x0: &[f64],
+    u: &[f64],
+) -> Option<NonFiniteStart> {
+    let names = plant.state_names().to_vec();
+    let mut dx = vec![0.0; x0.len()];
+    plant.derivatives(t, x0, u, &mut dx);
+    let first = dx.iter().position(|v| !v.is_finite())?;
+    let mut order: Vec<usize> = (0..x0.len()).filter(|&j| x0[j] != 0.0).collect();
+    order.sort_by(|&a, &b| x0[b].abs().total_cmp(&x0[a].abs()));
+    let mut x = x0.to_vec();
+    let mut culprit = None;
+    for &j in &order {
+        x[j] = 0.0;
+        plant.derivatives(t, &x, u, &mut dx);
+        x[j] = x0[j];
+        if dx.iter().all(|v| v.is_finite()) {
+            culprit = Some(j);
+            break;
+        }
+    }
+    let name = |j: usize| names.get(j).cloned().unwrap_or_else(|| format!("x[{j}]"));
+    // The first evaluation's value (dx was overwritten since).
+    plant.derivatives(t, x0, u, &mut dx);
+    Some(NonFiniteStart {
+        derivative: name(first),
+        derivative_value: dx[first],
+        culprit: culprit.map(|j| (name(j), x0[j])),
+        unit: culprit
+            .and_then(|j| plant.state_units().get(j).cloned())
+            .unwrap_or_default(),
+        nonzero: if culprit.is_some() {
+            Vec::new()
+        } else {
+            order.iter().take(5).map(|&j| (name(j), x0[j])).collect()
+        },
+    })
+}

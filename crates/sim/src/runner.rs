@@ -28,7 +28,9 @@ use bondsim_ode::{
 };
 
 use crate::controller::{Commands, Controller, Measurements};
-use crate::error::{ParamError, SetupError, integer_ratio, list, positive};
+use crate::error::{
+    NonFiniteStart, ParamError, SetupError, integer_ratio, list, non_finite_start, positive,
+};
 use crate::feed::{Feed, PlantSignals};
 use crate::monitor::{Monitor, RunWarning, Violation};
 use crate::plant::Plant;
@@ -189,6 +191,11 @@ pub enum SimError {
         /// The cause.
         source: IntegratorError,
     },
+    /// The derivatives are not finite at the initial state (an initial
+    /// value too large for the model, or a singular point); the message
+    /// names the state and its value.
+    #[error(transparent)]
+    NonFiniteStart(Box<NonFiniteStart>),
     /// A validity monitor stopped the run: an output left physical bounds.
     #[error(
         "the run left the model's valid range at t = {t} s: `{}` = {} breaks {}; likely cause: {}",
@@ -785,9 +792,10 @@ impl<P: Plant> Simulation<P> {
                     // Every integrator returns `Ok` only with a finite
                     // state (a non-finite one is its `NonFinite` error), so
                     // the state needs no scan of its own here.
-                    self.integrator
-                        .integrate(&mut sys, sa, sb, &mut self.x)
-                        .map_err(|source| SimError::Integrator { t, source })?;
+                    let done = self.integrator.integrate(&mut sys, sa, sb, &mut self.x);
+                    if let Err(source) = done {
+                        return Err(self.integrator_failure(t, source));
+                    }
                 }
                 ta = tb;
                 if tb >= t_next {
@@ -799,6 +807,22 @@ impl<P: Plant> Simulation<P> {
             }
         }
         Ok(trace)
+    }
+
+    /// The error for an integrator failure in the tick starting at `t`. In
+    /// the first tick, derivatives that are not finite at the initial state
+    /// are told with the state and value that cause them
+    /// ([`non_finite_start`]); the integrator sees only a non-finite step
+    /// (or, implicit, a singular matrix).
+    fn integrator_failure(&mut self, t: f64, source: IntegratorError) -> SimError {
+        if t == 0.0 {
+            // The held commands are in `u` already; the feeds' inputs at 0.
+            self.write_feed_inputs(0.0);
+            if let Some(e) = non_finite_start(&mut self.plant, 0.0, &self.x0, &self.u) {
+                return SimError::NonFiniteStart(Box::new(e));
+            }
+        }
+        SimError::Integrator { t, source }
     }
 
     /// Writes the feeds' inputs at the tick `t` into the plant input vector.

@@ -378,3 +378,85 @@ fn trace_rows_record_fed_inputs_as_written_after_the_feeds_observe() {
     }
     assert_eq!(sim.run(|_| {}).unwrap(), tr);
 }
+
+/// `x1' = -10 x1` (overflows for |x1| > 1.8e307), `x2' = 1 / x2 - 1`
+/// (singular at x2 = 0).
+struct Fragile {
+    names: Vec<String>,
+    units: Vec<String>,
+    none: Vec<String>,
+}
+
+impl Plant for Fragile {
+    fn state_names(&self) -> &[String] {
+        &self.names
+    }
+    fn input_names(&self) -> &[String] {
+        &self.none
+    }
+    fn output_names(&self) -> &[String] {
+        &self.names
+    }
+    fn derivatives(&mut self, _t: f64, x: &[f64], _u: &[f64], dx: &mut [f64]) {
+        dx[0] = -10.0 * x[0];
+        dx[1] = 1.0 / x[1] - 1.0;
+    }
+    fn outputs(&mut self, _t: f64, x: &[f64], _u: &[f64], y: &mut [f64]) {
+        y.copy_from_slice(x);
+    }
+    fn state_units(&self) -> &[String] {
+        &self.units
+    }
+}
+
+/// Derivatives that are not finite at the initial state are a typed error
+/// naming the state and its value, with every integrator (before: the
+/// integrator's "state became non-finite at t = 0 s").
+#[test]
+fn a_non_finite_start_names_the_state_and_its_value() {
+    let run = |kind: IntegratorKind, x0: Vec<f64>| {
+        let plant = Fragile {
+            names: vec!["x1".into(), "x2".into()],
+            units: vec!["N".into(), "1".into()],
+            none: vec![],
+        };
+        let mut sim = Simulation::new(
+            plant,
+            x0,
+            config(kind, &[]),
+            vec![],
+            SensorSuite::new(),
+            vec![],
+        )
+        .unwrap();
+        sim.run(|_| {}).unwrap_err()
+    };
+    for kind in [
+        IntegratorKind::Rk4,
+        IntegratorKind::Dopri5,
+        IntegratorKind::Implicit,
+    ] {
+        let e = run(kind, vec![1e308, 1.0]);
+        let SimError::NonFiniteStart(s) = &e else {
+            panic!("{kind:?}: {e}")
+        };
+        assert_eq!(s.derivative, "x1");
+        assert_eq!(s.derivative_value, f64::NEG_INFINITY);
+        assert_eq!(s.culprit, Some(("x1".to_string(), 1e308)));
+        assert!(
+            e.to_string().starts_with(
+                "the initial state `x1` = 1e308 N is too large for the model to evaluate"
+            ),
+            "{e}"
+        );
+        // A singular point, not a large value.
+        let e = run(kind, vec![1.0, 0.0]);
+        assert_eq!(
+            e.to_string(),
+            "the model cannot be evaluated at the initial state (`x1` = 1): its derivatives are \
+             not finite before the first step (d(x2)/dt = inf at t = 0 s), and no single initial \
+             value is the cause; check the initial values and the model's parameters",
+            "{kind:?}"
+        );
+    }
+}

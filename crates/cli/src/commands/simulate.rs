@@ -229,9 +229,22 @@ pub fn run(args: SimulateArgs, out: &mut dyn Write) -> Result<(), CliError> {
                 bar.set_position((p.t * 1000.0).round() as u64);
             }
         })
-        .map_err(|source| RunError::Simulation {
-            scenario: label.clone(),
-            source: Box::new(source),
+        .map_err(|source| {
+            // The initial values come from the run file or `--init`: name
+            // where, with the key.
+            let scenario = match &source {
+                bondsim_sim::runner::SimError::NonFiniteStart(e) => match &e.culprit {
+                    Some((state, _)) => {
+                        format!("{label} (`initial.{state}` from {})", spec.origin)
+                    }
+                    None => format!("{label} (initial values from {})", spec.origin),
+                },
+                _ => label.clone(),
+            };
+            RunError::Simulation {
+                scenario,
+                source: Box::new(source),
+            }
         })?;
     bar.finish_and_clear();
 
