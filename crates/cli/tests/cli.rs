@@ -1,7 +1,7 @@
 //! Runs the `bondsim` binary on the example models and on bad files.
 
 mod common;
-use common::{bondsim, example, root, stderr, stdout};
+use common::{TempDir, bondsim, example, root, stderr, stdout};
 
 fn bad(name: &str) -> String {
     root()
@@ -178,8 +178,7 @@ fn builtin_vehicle_without_a_file() {
     }
 
     // A bad vehicle parameter file is an error naming the file and key.
-    let dir = std::env::temp_dir().join(format!("bondsim-cli-vehicle-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = TempDir::new("cli-vehicle");
     let bad = dir.join("bad_vehicle.toml");
     std::fs::write(&bad, "[body]\nmass = -5.0\n").unwrap();
     let o = bondsim(&["model", "info", "--vehicle", bad.to_str().unwrap()]);
@@ -189,7 +188,6 @@ fn builtin_vehicle_without_a_file() {
         e.contains("bad_vehicle.toml") && e.contains("body.mass"),
         "{e}"
     );
-    std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]

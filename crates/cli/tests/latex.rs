@@ -4,7 +4,7 @@
 //! CI machines without it run the structural checks only, and say so).
 
 mod common;
-use common::example;
+use common::{TempDir, example};
 
 use std::process::Command;
 
@@ -87,9 +87,7 @@ fn compile(tex: &str, name: &str) -> Option<usize> {
         eprintln!("pdflatex not found: {name} checked structurally only");
         return None;
     }
-    let dir = std::env::temp_dir().join(format!("bondsim-latex-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = TempDir::new(&format!("latex-{name}"));
     let doc = format!(
         "\\documentclass{{article}}\n\\usepackage{{amsmath}}\n\\begin{{document}}\n{tex}\\end{{document}}\n"
     );
@@ -111,7 +109,6 @@ fn compile(tex: &str, name: &str) -> Option<usize> {
         .and_then(|r| r.split(' ').next())
         .and_then(|n| n.parse().ok())
         .unwrap_or(0);
-    let _ = std::fs::remove_dir_all(&dir);
     Some(pages)
 }
 

@@ -4,7 +4,7 @@
 //! vehicle at 12.5 m/s, and the errors.
 
 mod common;
-use common::{bondsim, example, stderr};
+use common::{TempDir, bondsim, example, stderr};
 
 use std::path::PathBuf;
 
@@ -16,10 +16,12 @@ fn json(args: &[&str]) -> Value {
     serde_json::from_slice(&o.stdout).expect("valid JSON")
 }
 
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("bondsim-linearize-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
+/// A folder `out` (not yet created) in a fresh temporary folder, and the
+/// guard that removes both when the test ends.
+fn tmp(name: &str) -> (TempDir, PathBuf) {
+    let dir = TempDir::new(&format!("linearize-{name}"));
+    let out = dir.join("out");
+    (dir, out)
 }
 
 #[test]
@@ -54,7 +56,7 @@ fn rlc_json_has_the_keys_and_the_hand_derived_matrix() {
 
 #[test]
 fn at_sets_states_and_inputs_and_out_writes_named_csv() {
-    let dir = tmp("qc");
+    let (_tmp, dir) = tmp("qc");
     let d = dir.display().to_string();
     let tyre = (340.0 * 9.81 / 200000.0).to_string();
     let spring = (300.0 * 9.81 / 20000.0).to_string();
@@ -105,12 +107,11 @@ fn at_sets_states_and_inputs_and_out_writes_named_csv() {
     ]);
     assert!(!again.status.success());
     assert!(stderr(&again).contains("--force"), "{}", stderr(&again));
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
 fn bode_of_the_dc_motor_is_its_transfer_function() {
-    let dir = tmp("bode");
+    let (_tmp, dir) = tmp("bode");
     let d = dir.display().to_string();
     let o = bondsim(&[
         "model",
@@ -152,7 +153,6 @@ fn bode_of_the_dc_motor_is_its_transfer_function() {
         n += 1;
     }
     assert_eq!(n, 50);
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
@@ -212,7 +212,7 @@ fn bad_arguments_are_errors_that_say_what_was_expected() {
     assert_eq!(o.status.code(), Some(2));
     let o = bondsim(&["model", "linearize", &rlc, "--bode", "a:b"]);
     assert_eq!(o.status.code(), Some(2));
-    let dir = tmp("badbode");
+    let (_tmp, dir) = tmp("badbode");
     let d = dir.display().to_string();
     let motor = example("dc_motor.toml");
     for (spec, want) in [
@@ -249,5 +249,4 @@ fn bad_arguments_are_errors_that_say_what_was_expected() {
     ]);
     assert_eq!(o.status.code(), Some(1));
     assert!(stderr(&o).contains("0 < fmin < fmax"), "{}", stderr(&o));
-    let _ = std::fs::remove_dir_all(&dir);
 }

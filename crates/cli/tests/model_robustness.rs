@@ -3,7 +3,7 @@
 //! a stdout closed before the output is written (`... | head -1`).
 
 mod common;
-use common::example;
+use common::{TempDir, example};
 
 use std::io::Read;
 use std::process::{Command, Stdio};
@@ -19,7 +19,8 @@ fn names_and_units_of_70000_characters_print() {
     let text = format!(
         "bonds = [[\"push\", \"{long}\"]]\n\n[elements]\npush = {{ kind = \"Se\", value = \"1.0\" }}\n{long} = {{ kind = \"I\", m = \"2.0\", unit = \"{unit}\" }}\n"
     );
-    let path = std::env::temp_dir().join(format!("bondsim-long-name-{}.toml", std::process::id()));
+    let dir = TempDir::new("long-name");
+    let path = dir.join("long.toml");
     std::fs::write(&path, text).unwrap();
     let p = path.display().to_string();
     for args in [
@@ -44,7 +45,6 @@ fn names_and_units_of_70000_characters_print() {
         "{}",
         &row[row.len() - 20..]
     );
-    let _ = std::fs::remove_file(&path);
 }
 
 /// Runs `args` with stdout a pipe whose reading end is closed at once:

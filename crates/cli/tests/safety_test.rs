@@ -2,19 +2,21 @@
 //! giving a message and exit status 1, never a panic.
 
 mod common;
-use common::{bondsim, root, stderr};
+use common::{TempDir, bondsim, root, stderr};
 
 use std::path::PathBuf;
 
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("bondsim-test-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
+/// A folder `out` (not yet created) in a fresh temporary folder, and the
+/// guard that removes both when the test ends.
+fn tmp(name: &str) -> (TempDir, PathBuf) {
+    let dir = TempDir::new(&format!("test-{name}"));
+    let out = dir.join("out");
+    (dir, out)
 }
 
 #[test]
 fn iso3888_2_writes_report_and_figures() {
-    let out = tmp("iso3888-2");
+    let (_tmp, out) = tmp("iso3888-2");
     let o = bondsim(&[
         "test",
         "iso3888-2",
@@ -42,12 +44,11 @@ fn iso3888_2_writes_report_and_figures() {
     assert_eq!(j["cones"].as_array().unwrap().len(), 30);
     assert!(!j["probes"].as_array().unwrap().is_empty());
     assert!(j["criteria"][0]["limit"].as_f64() == Some(60.0));
-    let _ = std::fs::remove_dir_all(&out);
 }
 
 #[test]
 fn fmvss126_writes_report_and_figures() {
-    let out = tmp("fmvss126");
+    let (_tmp, out) = tmp("fmvss126");
     let vehicle = root().join("vehicle/variants/rear_heavy.toml");
     let o = bondsim(&[
         "test",
@@ -74,12 +75,11 @@ fn fmvss126_writes_report_and_figures() {
     assert_eq!(j["pass"], false);
     assert!(j["A_deg"].as_f64().unwrap() > 10.0);
     assert!(!j["runs"].as_array().unwrap().is_empty());
-    let _ = std::fs::remove_dir_all(&out);
 }
 
 #[test]
 fn bad_input_is_a_message() {
-    let out = tmp("bad");
+    let (_tmp, out) = tmp("bad");
     let o_s = out.to_str().unwrap();
     let o = bondsim(&["test", "fmvss999", "--out", o_s]);
     assert_eq!(o.status.code(), Some(1));
@@ -113,7 +113,7 @@ fn bad_input_is_a_message() {
     let o = bondsim(&["test", "/nonexistent/t.toml", "--out", o_s]);
     assert_eq!(o.status.code(), Some(1));
     assert!(stderr(&o).contains("/nonexistent/t.toml"), "{}", stderr(&o));
-    let dir = tmp("files");
+    let (_tmp, dir) = tmp("files");
     std::fs::create_dir_all(&dir).unwrap();
     let f = dir.join("t.toml");
     std::fs::write(&f, "[test]\ncontrol = [\"none\"]\n").unwrap();
@@ -129,12 +129,11 @@ fn bad_input_is_a_message() {
     assert_eq!(o.status.code(), Some(1));
     assert!(stderr(&o).contains("speed"), "{}", stderr(&o));
     assert!(!stderr(&o).contains("panicked"));
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
 fn a_scenario_on_the_iso3888_1_course_reports_the_cones_struck() {
-    let out = tmp("course-run");
+    let (_tmp, out) = tmp("course-run");
     let file = root().join("scenarios/iso3888_1.toml");
     let o = bondsim(&[
         "run",
@@ -175,6 +174,4 @@ fn a_scenario_on_the_iso3888_1_course_reports_the_cones_struck() {
     ]);
     assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
     assert!(stderr(&o).contains("driver.path.course"), "{}", stderr(&o));
-    let _ = std::fs::remove_file(&narrow);
-    let _ = std::fs::remove_dir_all(&out);
 }

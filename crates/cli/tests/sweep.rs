@@ -3,9 +3,11 @@
 //! into the single-process table byte for byte, resume after Ctrl-C, and
 //! bad input rejected before any run.
 
+mod common;
+use common::TempDir;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
-use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 
 fn bondsim() -> Command {
@@ -33,16 +35,9 @@ fn repo(rel: &str) -> PathBuf {
 
 /// A fresh folder holding a short version of the uncontrolled demo
 /// scenario (`duration` s) and the sweep file `sweep` (its `scenario`
-/// key pointing at it).
-fn setup(duration: f64, sweep: &str) -> PathBuf {
-    static N: AtomicUsize = AtomicUsize::new(0);
-    let dir = std::env::temp_dir().join(format!(
-        "bondsim-sweep-test-{}-{}",
-        std::process::id(),
-        N.fetch_add(1, Ordering::Relaxed)
-    ));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
+/// key pointing at it), removed when dropped.
+fn setup(duration: f64, sweep: &str) -> TempDir {
+    let dir = TempDir::new("sweep-test");
     let base = std::fs::read_to_string(repo("scenarios/uncontrolled.toml")).unwrap();
     let base = base.replace("duration = 10.0 ", &format!("duration = {duration:?} "));
     assert!(base.contains(&format!("duration = {duration:?}")));
@@ -147,7 +142,6 @@ fn one_and_two_threads_give_the_same_bytes() {
     let u = header.iter().position(|h| *h == "u").unwrap();
     let final_u = last.split(',').nth(u).unwrap();
     assert_eq!(lines[12].split(',').nth(5).unwrap(), final_u);
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
@@ -264,7 +258,6 @@ fn four_shards_in_separate_processes_merge_to_the_single_run() {
         "{e}"
     );
     assert!(!dir.join("m4/results.csv").exists());
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
@@ -341,7 +334,6 @@ fn ctrl_c_keeps_finished_rows_and_resume_completes_them() {
     );
     ok(&sweep(&dir, "full", &["--no-figures"]));
     assert_eq!(results(&dir, "part"), results(&dir, "full"));
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
@@ -390,7 +382,6 @@ fn bad_input_is_named_before_any_run() {
         let e = fails(&sweep(&dir, "out", &[]));
         assert!(e.contains(want), "want {want:?}\n got {e}\nfor\n{text}");
         assert!(!dir.join("out/results.csv").exists(), "{text}");
-        std::fs::remove_dir_all(&dir).unwrap();
     }
     // A normal distribution reaching negative speeds: named by the run.
     let dir = setup(
@@ -432,7 +423,6 @@ fn bad_input_is_named_before_any_run() {
         e.contains("JOB_COMPLETION_INDEX=1") && e.contains("--shard-count"),
         "{e}"
     );
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
@@ -459,7 +449,6 @@ fn a_failed_run_is_a_row_not_the_end() {
         "{csv}"
     );
     assert!(text.contains("1 failed"), "{text}");
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 /// A sweep of a test procedure: each run is `bondsim test fmvss126` on the
@@ -556,7 +545,6 @@ values = [0.25, 1.0]
     );
     let manifest = std::fs::read_to_string(dir.join("out/manifest.json")).unwrap();
     assert!(manifest.contains("procedure fmvss126"), "{manifest}");
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
@@ -609,10 +597,8 @@ fn bad_procedure_sweeps_are_named_before_any_run() {
         let e = fails(&sweep(&dir, "out", &[]));
         assert!(e.contains(want), "want {want:?}\n got {e}\nfor\n{text}");
         assert!(!dir.join("out/results.csv").exists(), "{text}");
-        std::fs::remove_dir_all(&dir).unwrap();
     }
     let dir = setup(0.2, head);
     let e = fails(&sweep(&dir, "out", &["--traces"]));
     assert!(e.contains("--traces"), "{e}");
-    std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -3,6 +3,9 @@
 //! CSV file, and the new steer profiles; bad values are errors naming the
 //! file, the key (and line) and what was expected.
 
+mod common;
+use common::TempDir;
+
 use bondsim_drive::driver::SteerProfile;
 use bondsim_drive::scenario::Scenario;
 use bondsim_drive::vehicle_plant::simulation_from_scenario;
@@ -82,8 +85,7 @@ fn the_new_steer_profiles_parse_to_their_profiles() {
 
 #[test]
 fn bad_driver_keys_name_the_key_and_what_was_expected() {
-    let dir = std::env::temp_dir().join(format!("bondsim-scdrv-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = TempDir::new("scdrv");
     std::fs::write(dir.join("one.csv"), "x_m,y_m\n0,0\n").unwrap();
     std::fs::write(dir.join("bad.csv"), "x_m,y_m\n0,0\n1;2\n").unwrap();
     std::fs::write(dir.join("good.csv"), "x_m,y_m\n0,0\n100,0\n").unwrap();
@@ -157,5 +159,4 @@ fn bad_driver_keys_name_the_key_and_what_was_expected() {
         assert!(e.contains(want), "{body}: {e}");
         assert!(e.contains("s.toml"), "{body}: {e}");
     }
-    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -4,21 +4,17 @@
 //! without `file`, `Scenario::build` naming `<scenario>`, an empty file, and
 //! trace columns that name nothing.
 
-use std::path::PathBuf;
+mod common;
+use common::TempDir;
 
 use bondsim_drive::scenario::{Scenario, ScenarioError};
 use bondsim_drive::test_plant::TestCar;
 use bondsim_drive::vehicle_plant::{RunSetupError, simulation_from_scenario, vehicle_params};
 use bondsim_vehicle::params::{ParamsError, ParamsErrorKind};
 
-/// A fresh folder with the given files.
-fn folder(tag: &str, files: &[(&str, &str)]) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!(
-        "bondsim-scenario-errors-{tag}-{}",
-        std::process::id()
-    ));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
+/// A fresh folder with the given files, removed when dropped.
+fn folder(tag: &str, files: &[(&str, &str)]) -> TempDir {
+    let dir = TempDir::new(&format!("scenario-errors-{tag}"));
     for (name, text) in files {
         std::fs::write(dir.join(name), text).unwrap();
     }
@@ -28,7 +24,7 @@ fn folder(tag: &str, files: &[(&str, &str)]) -> PathBuf {
 const HEAD: &str = "[sim]\nduration = 0.1\n\n[initial]\nspeed = 12.5\n";
 
 /// The typed vehicle error for scenario `text` (with `files` beside it).
-fn vehicle_error(tag: &str, text: &str, files: &[(&str, &str)]) -> (ParamsError, PathBuf) {
+fn vehicle_error(tag: &str, text: &str, files: &[(&str, &str)]) -> (ParamsError, TempDir) {
     let mut all = vec![("s.toml", text)];
     all.extend_from_slice(files);
     let dir = folder(tag, &all);
@@ -74,6 +70,18 @@ fn a_vehicle_override_error_names_the_scenario_line_once() {
         "{e}"
     );
     assert!(e.to_string().contains("`cg_height`"), "{e}");
+}
+
+/// The folders of these tests are removed when done (before, every run
+/// left its folders in the temp folder: about 130 after a day of runs).
+#[test]
+fn the_tests_folders_are_removed_when_done() {
+    let text = format!("{HEAD}[vehicle.body]\nmass = -1\n");
+    let (_, dir) = vehicle_error("removed", &text, &[("extra.csv", "x\n")]);
+    let path = dir.to_path_buf();
+    assert!(path.join("s.toml").is_file());
+    drop(dir);
+    assert!(!path.exists(), "{} is left behind", path.display());
 }
 
 #[test]

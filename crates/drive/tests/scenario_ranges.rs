@@ -6,6 +6,9 @@
 
 use std::path::Path;
 
+mod common;
+use common::TempDir;
+
 use bondsim_drive::scenario::Scenario;
 use bondsim_drive::scenario::ranges::RANGES;
 
@@ -191,8 +194,7 @@ fn the_shipped_scenarios_and_every_default_are_plausible() {
 /// a path point 1e12 m away or a schedule speed of 1e6 m/s passed.
 #[test]
 fn the_driver_modes_keys_are_ranged() {
-    let dir = std::env::temp_dir().join(format!("bondsim-ranges-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = TempDir::new("ranges");
     let far = dir.join("far.csv");
     std::fs::write(&far, "x_m,y_m\n0,0\n1e12,0\n").unwrap();
     let wide = dir.join("wide.csv");
@@ -281,5 +283,4 @@ fn the_driver_modes_keys_are_ranged() {
         w.starts_with("w.toml:") && w.contains("`driver.path.file.y` = 500000 m"),
         "{w}"
     );
-    std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -4,6 +4,9 @@
 
 use std::path::{Path, PathBuf};
 
+mod common;
+use common::TempDir;
+
 use bondsim_drive::scenario::Scenario;
 use bondsim_drive::vehicle_plant::{simulation_from_file, simulation_from_scenario};
 use bondsim_sim::trace::Trace;
@@ -150,8 +153,7 @@ fn road_level_calibrated_to_a_stated_rms_cg_acceleration() {
 
 #[test]
 fn vehicle_section_overrides_and_errors_name_the_file_and_key() {
-    let dir = std::env::temp_dir().join(format!("bondsim-vehicle-section-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = TempDir::new("vehicle-section");
     let base = std::fs::read_to_string(path("uncontrolled.toml")).unwrap();
     let setup = |vehicle_toml: &str, section: &str| {
         std::fs::write(dir.join("car.toml"), vehicle_toml).unwrap();
@@ -193,7 +195,6 @@ fn vehicle_section_overrides_and_errors_name_the_file_and_key() {
     assert!(e.contains("s.toml") && e.contains("missing.toml"), "{e}");
     let e = setup("", "[vehicle.body]\nmass = nan\n").unwrap_err();
     assert!(e.contains("s.toml") && e.contains("body.mass"), "{e}");
-    std::fs::remove_dir_all(&dir).ok();
 }
 
 /// RK4 at 1 ms, Dormand-Prince and the implicit Rosenbrock method agree on

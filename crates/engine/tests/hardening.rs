@@ -120,12 +120,37 @@ fn the_first_unknown_top_level_key_is_reported_at_its_own_line() {
     );
 }
 
+/// A fresh folder under the system temp folder, removed with its contents
+/// when dropped (also when the test fails).
+struct TempDir(std::path::PathBuf);
+
+impl TempDir {
+    fn new(tag: &str) -> Self {
+        let dir = std::env::temp_dir().join(format!("bondsim-{tag}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        Self(dir)
+    }
+}
+
+impl std::ops::Deref for TempDir {
+    type Target = std::path::Path;
+    fn deref(&self) -> &std::path::Path {
+        &self.0
+    }
+}
+
+impl Drop for TempDir {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
 #[test]
 fn non_regular_and_oversized_files_are_refused() {
-    let dir = std::env::temp_dir().join(format!("bondsim-hardening-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = TempDir::new("hardening");
     // A directory.
-    let err = ModelFile::load(&dir).unwrap_err();
+    let err = ModelFile::load(&*dir).unwrap_err();
     assert!(matches!(err.kind(), FormatErrorKind::Io { .. }), "{err}");
     assert!(err.to_string().contains("not a regular file"), "{err}");
     // A device that never ends.
@@ -147,7 +172,6 @@ fn non_regular_and_oversized_files_are_refused() {
         .unwrap();
     let err = ModelFile::load(&big).unwrap_err();
     assert!(err.to_string().contains("more than the limit"), "{err}");
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
