@@ -26,6 +26,23 @@ pub enum PathError {
         /// y \[m\].
         y: f64,
     },
+    /// The path turns by more than [`MAX_TURN_DEG`] at a point: it
+    /// doubles back on itself (points out of order, a sign error) or has a
+    /// corner no car can drive.
+    #[error(
+        "at point {} ({x}, {y}) the path turns by {turn_deg:.0} deg, more than {MAX_TURN_DEG} deg: it doubles back on itself",
+        index + 1
+    )]
+    TurnsBack {
+        /// 0-based index of the point in the list as given.
+        index: usize,
+        /// x \[m\].
+        x: f64,
+        /// y \[m\].
+        y: f64,
+        /// The change of direction there \[deg\], in (90, 180].
+        turn_deg: f64,
+    },
     /// A geometric parameter is out of range.
     #[error("`{key}`: expected {expected}, found {found}")]
     Param {
@@ -62,6 +79,18 @@ pub struct Path {
     curvature: Vec<f64>,
 }
 
+/// Largest change of direction at a point of a path \[deg\].
+///
+/// WHY 90: the curvature at a point is that of the circle through it and
+/// its neighbours, `2 sin(turn) / chord`, which grows with the turn only up
+/// to 90 deg; past it the circle grows again (a reversal, 180 deg, gives
+/// curvature 0), so the follower's feed-forward would steer less into a
+/// sharper corner, and a point whose next segment runs back along the last
+/// one is closest to two parts of the path at once. A path that turns back
+/// on itself is almost always a mistake (unsorted points, a sign error);
+/// a real hairpin is drawn with points every metre or two.
+pub const MAX_TURN_DEG: f64 = 90.0;
+
 /// Spacing of the points of the standard courses \[m\].
 pub const COURSE_SPACING: f64 = 0.25;
 
@@ -80,7 +109,9 @@ fn param(key: &'static str, expected: &'static str, v: f64, ok: bool) -> Result<
 impl Path {
     /// The polyline through `points` (x, y) \[m\]; repeated consecutive
     /// points are dropped. Curvature at a vertex is that of the circle
-    /// through it and its neighbours (zero at the ends).
+    /// through it and its neighbours (zero at the ends). A turn of more
+    /// than [`MAX_TURN_DEG`] at a point is an error
+    /// ([`PathError::TurnsBack`]).
     ///
     /// ```
     /// use bondsim_drive::path::Path;
@@ -92,6 +123,8 @@ impl Path {
     pub fn from_points(points: &[(f64, f64)]) -> Result<Self, PathError> {
         let mut x: Vec<f64> = Vec::with_capacity(points.len());
         let mut y: Vec<f64> = Vec::with_capacity(points.len());
+        // Index of each kept point in `points`, for messages.
+        let mut given: Vec<usize> = Vec::with_capacity(points.len());
         for (i, &(px, py)) in points.iter().enumerate() {
             if !(px.is_finite() && py.is_finite()) {
                 return Err(PathError::NonFinite {
@@ -107,6 +140,7 @@ impl Path {
             }
             x.push(px);
             y.push(py);
+            given.push(i);
         }
         let n = x.len();
         if n < 2 {
@@ -125,6 +159,16 @@ impl Path {
         heading[n - 1] = seg_heading[n - 2];
         for i in 1..n - 1 {
             let d = wrap(seg_heading[i] - seg_heading[i - 1]);
+            // A hair's tolerance: a right-angle corner computed through
+            // atan2 may come out a few ulps above 90 deg.
+            if d.abs() > MAX_TURN_DEG.to_radians() * (1.0 + 1e-12) {
+                return Err(PathError::TurnsBack {
+                    index: given[i],
+                    x: x[i],
+                    y: y[i],
+                    turn_deg: d.abs().to_degrees(),
+                });
+            }
             heading[i] = seg_heading[i - 1] + 0.5 * d;
             // Circle through three points: kappa = 2 sin(turn) / chord.
             let chord = (x[i + 1] - x[i - 1]).hypot(y[i + 1] - y[i - 1]);
@@ -342,6 +386,31 @@ mod tests {
             Err(PathError::NonFinite { index: 1, .. })
         ));
         assert!(Path::circle(0.0, true, 0.0, 1.0).is_err());
+        // Doubling back (the third point behind the second), told at the
+        // index as given (a repeated point before it is counted).
+        let e =
+            Path::from_points(&[(0.0, 0.0), (0.0, 0.0), (100.0, 0.0), (50.0, 0.0)]).unwrap_err();
+        assert_eq!(
+            e,
+            PathError::TurnsBack {
+                index: 2,
+                x: 100.0,
+                y: 0.0,
+                turn_deg: 180.0
+            }
+        );
+        assert_eq!(
+            e.to_string(),
+            "at point 3 (100, 0) the path turns by 180 deg, more than 90 deg: it doubles back on itself"
+        );
+        // 135 deg: a corner no car drives; 90 deg exactly is accepted.
+        assert!(matches!(
+            Path::from_points(&[(0.0, 0.0), (10.0, 0.0), (0.0, 10.0)]),
+            Err(PathError::TurnsBack { index: 1, turn_deg, .. }) if (turn_deg - 135.0).abs() < 1e-9
+        ));
+        assert!(Path::from_points(&[(0.0, 0.0), (10.0, 0.0), (10.0, -10.0)]).is_ok());
+        // The standard courses never turn that sharply.
+        assert!(Path::circle(1.0, true, 5.0, 6.0).is_ok());
         assert!(Path::straight(-1.0).is_err());
         assert!(Path::lanes(&[(0.0, 0.0)], 1.0).is_err());
     }

@@ -1260,8 +1260,9 @@ impl Scenario {
         ps.follower
             .validate()
             .map_err(|e| cx.param("driver.path.follower", e))?;
-        let too_few = |key: &str, e: PathError| {
-            cx.invalid(key, "at least 2 distinct, finite points (x m, y m)", e)
+        let too_few = |key: &str, e: PathError| match e {
+            PathError::TurnsBack { .. } => cx.invalid(key, TURNS_BACK_EXPECTED, e),
+            _ => cx.invalid(key, "at least 2 distinct, finite points (x m, y m)", e),
         };
         let given = [ps.points.is_some(), ps.file.is_some(), ps.course.is_some()];
         let count = given.iter().filter(|g| **g).count();
@@ -1309,12 +1310,17 @@ impl Scenario {
                         format!("{name}: line {line}: `{found}`"),
                     )
                 })?;
-                Course::from_points(&pts).map_err(|e| {
-                    cx.invalid(
+                Course::from_points(&pts).map_err(|e| match e {
+                    PathError::TurnsBack { index, .. } => cx.invalid(
+                        "driver.path.file",
+                        TURNS_BACK_EXPECTED,
+                        format!("{name}: line {}: {e}", csv_data_line(&text, index)),
+                    ),
+                    _ => cx.invalid(
                         "driver.path.file",
                         "at least 2 distinct, finite points (x_m,y_m rows)",
                         format!("{name}: {e}"),
-                    )
+                    ),
                 })?
             }
         };
@@ -1642,6 +1648,25 @@ fn plain_message(msg: &str) -> String {
 }
 
 pub mod ranges;
+
+/// What `[driver.path]` points must do at every point, for the message of
+/// [`PathError::TurnsBack`].
+const TURNS_BACK_EXPECTED: &str = "points along a path that turns by at most 90 deg at any point (check the points' order and signs; round a sharp corner with points every metre or two)";
+
+/// The 1-based line of data row `index` (0-based) of a CSV table read by
+/// [`crate::driver::csv_pairs`]: after the header, blank and `#` lines
+/// skipped as it skips them.
+fn csv_data_line(text: &str, index: usize) -> usize {
+    text.lines()
+        .enumerate()
+        .skip(1)
+        .filter(|(_, l)| {
+            let l = l.trim();
+            !l.is_empty() && !l.starts_with('#')
+        })
+        .nth(index)
+        .map_or(0, |(k, _)| k + 1)
+}
 
 #[cfg(test)]
 mod tests;

@@ -89,6 +89,11 @@ fn bad_driver_keys_name_the_key_and_what_was_expected() {
     std::fs::write(dir.join("one.csv"), "x_m,y_m\n0,0\n").unwrap();
     std::fs::write(dir.join("bad.csv"), "x_m,y_m\n0,0\n1;2\n").unwrap();
     std::fs::write(dir.join("good.csv"), "x_m,y_m\n0,0\n100,0\n").unwrap();
+    std::fs::write(
+        dir.join("back.csv"),
+        "x_m,y_m\n0,0\n# the turn\n\n100,0\n50,0\n",
+    )
+    .unwrap();
     let file = |body: &str| {
         let p = dir.join("s.toml");
         std::fs::write(&p, format!("{BASE}{body}")).unwrap();
@@ -97,6 +102,29 @@ fn bad_driver_keys_name_the_key_and_what_was_expected() {
             .map_err(|e| e.to_string())
     };
     assert!(file("[driver.path]\nfile = \"good.csv\"\n").is_ok());
+    // A path that doubles back on itself (before: accepted silently, with
+    // a heading across the path and zero curvature at the reversal).
+    let expected = "expected points along a path that turns by at most 90 deg at any point \
+                    (check the points' order and signs; round a sharp corner with points every \
+                    metre or two), found";
+    let e = file("[driver.path]\npoints = [[0, 0], [100, 0], [50, 0]]\n").unwrap_err();
+    let s = dir.join("s.toml").display().to_string();
+    assert_eq!(
+        e,
+        format!(
+            "{s}:6: `driver.path.points`: {expected} at point 2 (100, 0) the path turns by \
+             180 deg, more than 90 deg: it doubles back on itself"
+        )
+    );
+    let e = file("[driver.path]\nfile = \"back.csv\"\n").unwrap_err();
+    let csv = dir.join("back.csv").display().to_string();
+    assert_eq!(
+        e,
+        format!(
+            "{s}:6: `driver.path.file`: {expected} {csv}: line 5: at point 2 (100, 0) the path \
+             turns by 180 deg, more than 90 deg: it doubles back on itself"
+        )
+    );
     for (body, want) in [
         ("[driver.path]\npoints = [[1, 1]]\n", "driver.path.points"),
         (
