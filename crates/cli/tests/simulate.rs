@@ -489,4 +489,16 @@ fn an_initial_state_too_large_is_named_with_its_value() {
         &[&rlc, "--init", "L.p=1e100", "--duration", "0.1"],
     );
     assert!(o.status.success(), "{}", stderr(&o));
+    // Its energy p^2 / 2L overflows at 1e200: the power balance says so
+    // (before: "max |...| = 0.000e0 W", NaN skipped by the maximum).
+    let (_, o) = simulate(
+        "huge_init",
+        &[&rlc, "--init", "L.p=1e200", "--duration", "0.1"],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stdout(&o).contains("power balance: not finite from t = 0 s (the stored energy H"),
+        "{}",
+        stdout(&o)
+    );
 }

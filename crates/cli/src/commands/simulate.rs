@@ -358,11 +358,22 @@ pub fn run(args: SimulateArgs, out: &mut dyn Write) -> Result<(), CliError> {
         }
     }
     if let Some(r) = residual {
-        let worst = r.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-        writeln!(
-            out,
-            "power balance: max |dH/dt - P_sources + P_dissipated| = {worst:.3e} W"
-        )?;
+        // `f64::max` skips NaN: before, a residual that was NaN at every
+        // row (an energy that overflowed) printed as a balance of 0 W.
+        match r.iter().position(|v| !v.is_finite()) {
+            Some(i) => writeln!(
+                out,
+                "power balance: not finite from t = {} s (the stored energy H or a power exceeds the floating-point range; see trace.csv)",
+                t.get(i).copied().unwrap_or(f64::NAN)
+            )?,
+            None => {
+                let worst = r.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+                writeln!(
+                    out,
+                    "power balance: max |dH/dt - P_sources + P_dissipated| = {worst:.3e} W"
+                )?;
+            }
+        }
     }
     if let Some(last) = trace.row(trace.len().saturating_sub(1)) {
         writeln!(out, "at t = {} s:", last[0])?;
