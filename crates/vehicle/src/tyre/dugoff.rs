@@ -55,10 +55,7 @@ impl DugoffTyre {
     /// tan(alpha).
     #[inline]
     pub fn gains(&self, nominal_load: f64) -> SlipGains {
-        SlipGains {
-            long: self.slip_slope,
-            lat: -self.cornering_stiffness / super::slip::floored_nominal_load(nominal_load),
-        }
+        SlipGains::from_stiffness(self.slip_slope, self.cornering_stiffness, nominal_load)
     }
 
     /// The force with the slip gains given ([`DugoffTyre::gains`] of this

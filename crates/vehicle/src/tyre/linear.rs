@@ -70,10 +70,7 @@ impl LinearTyre {
     /// forces per unit normal load per unit slip ratio and slip angle.
     #[inline]
     pub fn gains(&self, nominal_load: f64) -> SlipGains {
-        SlipGains {
-            long: self.slip_slope,
-            lat: -self.cornering_stiffness / super::slip::floored_nominal_load(nominal_load),
-        }
+        SlipGains::from_stiffness(self.slip_slope, self.cornering_stiffness, nominal_load)
     }
 
     /// The force with the slip gains given ([`LinearTyre::gains`] of this

@@ -81,6 +81,21 @@ pub struct SlipGains {
     pub lat: f64,
 }
 
+impl SlipGains {
+    /// The gains of a tyre with longitudinal slip slope `slip_slope` (Sl,
+    /// 1 per unit slip ratio) and cornering stiffness `cornering_stiffness`
+    /// (C_alpha, N/rad) at nominal load `nominal_load` (N, floored at
+    /// [`MIN_NOMINAL_LOAD`]): `long` = Sl, `lat` = -C_alpha / N0 (the
+    /// linear and the Dugoff tyre share them).
+    #[inline]
+    pub fn from_stiffness(slip_slope: f64, cornering_stiffness: f64, nominal_load: f64) -> Self {
+        Self {
+            long: slip_slope,
+            lat: -cornering_stiffness / slip::floored_nominal_load(nominal_load),
+        }
+    }
+}
+
 /// Horizontal force of the road on the vehicle at one contact patch, wheel
 /// frame.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
