@@ -217,12 +217,15 @@ impl Monitor for VehicleMonitor {
         let off = self.normal.iter().fold(true, |o, &j| o & (y[j] <= 0.0));
         self.airborne.record(off, t, tick);
         if self.airborne.current > MAX_AIRBORNE {
+            // The start as a tick time, to the tick's decimals: the summed
+            // tick lengths would print as 0.009999999999999676.
+            let start = t - self.airborne.current + tick;
+            let digits = (-tick.log10()).ceil().clamp(0.0, 9.0) as usize;
             return Err(self.violation(
                 "normal_force_fl..rr",
                 0.0,
                 format!(
-                    "at most {MAX_AIRBORNE} s with all four wheels off the ground (since t = {} s)",
-                    t - self.airborne.current + tick
+                    "at most {MAX_AIRBORNE} s with all four wheels off the ground (since t = {start:.digits$} s)"
                 ),
             ));
         }
@@ -412,11 +415,9 @@ mod tests {
             }
         });
         assert_eq!((k, v.signal.as_str()), (509, "normal_force_fl..rr"));
-        assert!(
-            v.bound
-                .starts_with("at most 0.5 s with all four wheels off the ground (since t = 0.0"),
-            "{}",
-            v.bound
+        assert_eq!(
+            v.bound,
+            "at most 0.5 s with all four wheels off the ground (since t = 0.010 s)"
         );
         let w = run.monitor.warnings();
         let what: Vec<&str> = w.iter().map(|w| w.what.as_str()).collect();
