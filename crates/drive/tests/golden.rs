@@ -17,15 +17,21 @@ fn golden(name: &str) -> PathBuf {
         .join(name)
 }
 
-/// Runs `scenario` and compares its CSV with `expected`; on a difference,
-/// names the first differing line.
-fn check(scenario: &Path, expected: &Path) {
+/// The trace CSV of `scenario`, as `bondsim run` writes it.
+fn trace_csv(scenario: &Path) -> Vec<u8> {
     let trace = simulation_from_file(scenario)
         .unwrap_or_else(|e| panic!("{}: {e}", scenario.display()))
         .run(|_| {})
         .unwrap();
-    let mut got = Vec::new();
-    trace.write_csv(&mut got).unwrap();
+    let mut csv = Vec::new();
+    trace.write_csv(&mut csv).unwrap();
+    csv
+}
+
+/// Runs `scenario` and compares its CSV with `expected`; on a difference,
+/// names the first differing line.
+fn check(scenario: &Path, expected: &Path) {
+    let got = trace_csv(scenario);
     let want = std::fs::read(expected).unwrap();
     if got != want {
         let got = String::from_utf8_lossy(&got);
@@ -109,12 +115,7 @@ fn steer_control_paper_attitude_coupling_matches_the_golden_before_the_fix() {
 /// (so values near a zero crossing are not judged by their own tiny
 /// magnitude). Same columns and rows are required.
 fn deviation(scenario: &Path, expected: &Path) -> f64 {
-    let trace = simulation_from_file(scenario)
-        .unwrap_or_else(|e| panic!("{}: {e}", scenario.display()))
-        .run(|_| {})
-        .unwrap();
-    let mut got = Vec::new();
-    trace.write_csv(&mut got).unwrap();
+    let got = trace_csv(scenario);
     let got = String::from_utf8(got).unwrap();
     let want = std::fs::read_to_string(expected).unwrap();
     let rows = |text: &str| -> (String, Vec<Vec<f64>>) {
