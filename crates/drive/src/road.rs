@@ -22,7 +22,6 @@
 //! half of summing every wave at every point.
 
 use std::sync::OnceLock;
-use std::sync::atomic::{AtomicU64, Ordering};
 
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -568,20 +567,18 @@ fn rotate_rest(waves: &[LevelWave], anchor: f64, out: &mut [f64]) {
 }
 
 /// One block of a slope table: fine points `b BLOCK ..= b BLOCK + BLOCK`,
-/// filled once, then read only.
-#[derive(Debug)]
-struct Block {
-    filled: OnceLock<()>,
-    values: [AtomicU64; BLOCK + 1],
-}
+/// filled once, then read only. Not written at all until filled (a new
+/// table costs one state word per block, not a cleared 8 KB each).
+type Block = OnceLock<[f64; BLOCK + 1]>;
 
-impl Block {
-    fn empty() -> Self {
-        Self {
-            filled: OnceLock::new(),
-            values: std::array::from_fn(|_| AtomicU64::new(0)),
-        }
-    }
+/// Block storage kept by a thread when its tables are dropped, for the
+/// next table of the same size (the next run of a sweep, whose road has a
+/// new seed but the same length): at most this many.
+const SPARE_TABLES: usize = 4;
+
+thread_local! {
+    /// The dropped tables' block storage, emptied, by block count.
+    static SPARE: std::cell::RefCell<Vec<Box<[Block]>>> = const { std::cell::RefCell::new(Vec::new()) };
 }
 
 /// The slope table of one track over `n` points from `s0` at spacing `ds`,
@@ -589,40 +586,30 @@ impl Block {
 /// for the road it drives over, not for the margin of the table. Each
 /// block also holds the first point of the next, so an interpolation
 /// reads one block. The storage is allocated with the road, so filling
-/// allocates nothing; the values are kept as `f64` bits in relaxed atomics
-/// (plain loads and stores on common CPUs), published by the block's
-/// `OnceLock`.
-#[derive(Debug)]
+/// allocates nothing; a dropped table's storage is kept by its thread for
+/// the next table of its size ([`SPARE_TABLES`]), so the runs of a sweep
+/// reuse memory already mapped instead of having the system map and clear
+/// fresh pages every run (issue 9: 0.3 ms of system time a run).
+#[derive(Debug, Clone)]
 struct SlopeTable {
+    /// Points in the table.
     n: usize,
     blocks: Box<[Block]>,
 }
 
-impl Clone for SlopeTable {
-    fn clone(&self) -> Self {
-        Self {
-            n: self.n,
-            blocks: self
-                .blocks
-                .iter()
-                .map(|b| Block {
-                    filled: b.filled.clone(),
-                    values: std::array::from_fn(|i| {
-                        AtomicU64::new(b.values[i].load(Ordering::Relaxed))
-                    }),
-                })
-                .collect(),
-        }
-    }
-}
-
 impl SlopeTable {
     fn new(n: usize) -> Self {
-        let blocks = (n - 1).div_ceil(BLOCK);
-        Self {
-            n,
-            blocks: (0..blocks).map(|_| Block::empty()).collect(),
-        }
+        let count = (n - 1).div_ceil(BLOCK);
+        let spare = SPARE
+            .try_with(|spare| {
+                let mut spare = spare.borrow_mut();
+                let i = spare.iter().position(|b| b.len() == count)?;
+                Some(spare.swap_remove(i))
+            })
+            .ok()
+            .flatten();
+        let blocks = spare.unwrap_or_else(|| (0..count).map(|_| Block::new()).collect());
+        Self { n, blocks }
     }
 
     /// Table values `j` and `j + 1`, `j + 1 < n`. The lookup of every
@@ -630,27 +617,51 @@ impl SlopeTable {
     /// two value loads; the fill is out of line.
     #[inline]
     fn pair(&self, tab: &Tabulation, s0: f64, ds: f64, j: usize) -> (f64, f64) {
+        debug_assert!(j + 1 < self.n);
         let block = &self.blocks[j / BLOCK];
-        if block.filled.get().is_none() {
-            Self::fill(block, tab, s0, ds, j / BLOCK);
-        }
+        let values = match block.get() {
+            Some(values) => values,
+            None => Self::fill(block, tab, s0, ds, j / BLOCK),
+        };
         // `i + 1 <= BLOCK`: no bounds check.
         let i = j % BLOCK;
-        (
-            f64::from_bits(block.values[i].load(Ordering::Relaxed)),
-            f64::from_bits(block.values[i + 1].load(Ordering::Relaxed)),
-        )
+        (values[i], values[i + 1])
     }
 
     /// Fills block `b` unless another thread did (or does) so first.
     #[cold]
     #[inline(never)]
-    fn fill(block: &Block, tab: &Tabulation, s0: f64, ds: f64, b: usize) {
-        block.filled.get_or_init(|| {
+    fn fill<'a>(
+        block: &'a Block,
+        tab: &Tabulation,
+        s0: f64,
+        ds: f64,
+        b: usize,
+    ) -> &'a [f64; BLOCK + 1] {
+        block.get_or_init(|| {
             let mut buf = [0.0; BLOCK + 1];
             tab.block(s0, ds, b * BLOCK, &mut buf);
-            for (slot, v) in block.values.iter().zip(&buf) {
-                slot.store(v.to_bits(), Ordering::Relaxed);
+            buf
+        })
+    }
+}
+
+impl Drop for SlopeTable {
+    fn drop(&mut self) {
+        let mut blocks = std::mem::take(&mut self.blocks);
+        if blocks.is_empty() {
+            return;
+        }
+        for block in blocks.iter_mut() {
+            block.take();
+        }
+        // During thread exit the spare list may be gone: then the storage
+        // is simply freed.
+        let _ = SPARE.try_with(|spare| {
+            if let Ok(mut spare) = spare.try_borrow_mut()
+                && spare.len() < SPARE_TABLES
+            {
+                spare.push(blocks);
             }
         });
     }
@@ -854,6 +865,51 @@ mod tests {
     /// The exact slope at every point of the table, wave by wave.
     fn tabulate_exact(waves: &[Wave], s0: f64, ds: f64, n: usize) -> Vec<f64> {
         (0..n).map(|j| slope(waves, s0 + j as f64 * ds)).collect()
+    }
+
+    #[test]
+    fn dropped_tables_storage_is_reused_and_gives_the_same_road() {
+        let p = |seed| RandomRoadParams {
+            seed,
+            ..Default::default()
+        };
+        let (start, end) = (-3.0, 140.0);
+        let sample = move |road: &Road| -> Vec<u64> {
+            (0..14_000)
+                .flat_map(|i| road.slopes(start + 0.01 * i as f64))
+                .map(f64::to_bits)
+                .collect()
+        };
+        // A first road, driven over and dropped: its storage is kept.
+        let first = Road::random(&p(1), start, end).unwrap();
+        let seen_first = sample(&first);
+        let storage = first.random.as_ref().unwrap().slope_left.blocks.as_ptr();
+        drop(first);
+        // The next road of that length takes it, emptied: its values are
+        // its own seed's, bit for bit those of a road on fresh storage
+        // (another thread's, which has no spare).
+        let second = Road::random(&p(2), start, end).unwrap();
+        let r = second.random.as_ref().unwrap();
+        let reused = [r.slope_left.blocks.as_ptr(), r.slope_right.blocks.as_ptr()];
+        assert!(
+            reused.contains(&storage),
+            "the dropped table's storage was not reused"
+        );
+        assert!(r.slope_left.blocks.iter().all(|b| b.get().is_none()));
+        let fresh = std::thread::spawn(move || sample(&Road::random(&p(2), start, end).unwrap()))
+            .join()
+            .unwrap();
+        assert_eq!(sample(&second), fresh);
+        assert_ne!(seen_first, fresh);
+        // A clone keeps the filled blocks; dropping both keeps at most
+        // SPARE_TABLES tables.
+        let copy = second.clone();
+        assert_eq!(sample(&copy), fresh);
+        let many: Vec<Road> = (0..6)
+            .map(|i| Road::random(&p(i), start, end).unwrap())
+            .collect();
+        drop(many);
+        assert!(SPARE.with(|s| s.borrow().len()) <= SPARE_TABLES);
     }
 
     #[test]
