@@ -60,8 +60,9 @@ impl Rk4 {
     fn one_step<S: OdeSystem + ?Sized>(&mut self, sys: &mut S, t: f64, h: f64, x: &mut [f64]) {
         // Every buffer cut to the state's length once, so the loops below
         // index without a bounds check and without working out the length
-        // of a zip of five slices; the compiler then uses both lanes of an
-        // SSE register. Each element's arithmetic is as written, so the
+        // of a zip of five slices; the compiler then fills the vector
+        // registers (two lanes baseline, four with AVX: [`stage`],
+        // [`combine`]). Each element's arithmetic is as written, so the
         // results are the same to the bit as any other loop form.
         let n = x.len();
         let Self {
@@ -80,14 +81,6 @@ impl Rk4 {
             &mut k4[..n],
             &mut tmp[..n],
         );
-        #[inline(always)]
-        fn stage(tmp: &mut [f64], x: &[f64], a: f64, k: &[f64]) {
-            let n = tmp.len();
-            let (x, k) = (&x[..n], &k[..n]);
-            for i in 0..n {
-                tmp[i] = x[i] + a * k[i];
-            }
-        }
         let half = 0.5 * h;
         sys.rhs(t, x, k1);
         stage(tmp, x, half, k1);
@@ -96,10 +89,7 @@ impl Rk4 {
         sys.rhs(t + 0.5 * h, tmp, k3);
         stage(tmp, x, h, k3);
         sys.rhs(t + h, tmp, k4);
-        let sixth = h / 6.0;
-        for i in 0..n {
-            x[i] += sixth * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
-        }
+        combine(x, h / 6.0, k1, k2, k3, k4);
         stats.accepted += 1;
         stats.rhs_evals += 4;
     }
@@ -132,6 +122,62 @@ impl Rk4 {
             Err(IntegratorError::NonFinite { t: t_next })
         }
     }
+}
+
+/// `tmp = x + a k`, element by element.
+#[inline(always)]
+fn stage_kernel(tmp: &mut [f64], x: &[f64], a: f64, k: &[f64]) {
+    let n = tmp.len();
+    let (x, k) = (&x[..n], &k[..n]);
+    for i in 0..n {
+        tmp[i] = x[i] + a * k[i];
+    }
+}
+
+/// `x += sixth (k1 + 2 (k2 + k3) + k4)`, element by element.
+#[inline(always)]
+fn combine_kernel(x: &mut [f64], sixth: f64, k1: &[f64], k2: &[f64], k3: &[f64], k4: &[f64]) {
+    let n = x.len();
+    let (k1, k2, k3, k4) = (&k1[..n], &k2[..n], &k3[..n], &k4[..n]);
+    for i in 0..n {
+        x[i] += sixth * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
+    }
+}
+
+// The two loops of a step compiled for AVX as well, chosen at run time:
+// four lanes a register instead of the baseline's two. Each element's
+// operations are the same (separate multiplications and additions, no
+// FMA), so the bits are the baseline's (test `avx_loops_match_baseline`).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+fn stage_avx(tmp: &mut [f64], x: &[f64], a: f64, k: &[f64]) {
+    stage_kernel(tmp, x, a, k);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+fn combine_avx(x: &mut [f64], sixth: f64, k1: &[f64], k2: &[f64], k3: &[f64], k4: &[f64]) {
+    combine_kernel(x, sixth, k1, k2, k3, k4);
+}
+
+#[inline]
+fn stage(tmp: &mut [f64], x: &[f64], a: f64, k: &[f64]) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx") {
+        // SAFETY: the CPU has AVX, the only feature `stage_avx` enables.
+        return unsafe { stage_avx(tmp, x, a, k) };
+    }
+    stage_kernel(tmp, x, a, k);
+}
+
+#[inline]
+fn combine(x: &mut [f64], sixth: f64, k1: &[f64], k2: &[f64], k3: &[f64], k4: &[f64]) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx") {
+        // SAFETY: the CPU has AVX, the only feature `combine_avx` enables.
+        return unsafe { combine_avx(x, sixth, k1, k2, k3, k4) };
+    }
+    combine_kernel(x, sixth, k1, k2, k3, k4);
 }
 
 /// Whether every entry of `x` is finite, without a branch per entry: an
@@ -198,6 +244,44 @@ impl Integrator for Rk4 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn avx_loops_match_baseline() {
+        // Lengths around the lane counts, values of every magnitude and
+        // sign, subnormals and zeros of both signs.
+        let mut seed = 0x9e37_79b9_7f4a_7c15_u64;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            let e = (seed >> 52) as i32 % 40 - 20;
+            let m = (seed & 0xfffff) as f64 / 1048576.0 - 0.5;
+            match seed % 17 {
+                0 => -0.0,
+                1 => 0.0,
+                2 => 1e-310,
+                _ => m * 10f64.powi(e),
+            }
+        };
+        let mut compared = 0;
+        for n in [1, 2, 3, 4, 5, 7, 8, 9, 31, 64, 65] {
+            for _ in 0..50 {
+                let v: Vec<Vec<f64>> = (0..6).map(|_| (0..n).map(|_| next()).collect()).collect();
+                let a = next();
+                let (mut t1, mut t2) = (vec![0.0; n], vec![0.0; n]);
+                stage_kernel(&mut t1, &v[0], a, &v[1]);
+                stage(&mut t2, &v[0], a, &v[1]);
+                let (mut x1, mut x2) = (v[5].clone(), v[5].clone());
+                combine_kernel(&mut x1, a, &v[0], &v[1], &v[2], &v[3]);
+                combine(&mut x2, a, &v[0], &v[1], &v[2], &v[3]);
+                let bits = |x: &[f64]| x.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(&t1), bits(&t2), "stage, n = {n}");
+                assert_eq!(bits(&x1), bits(&x2), "combine, n = {n}");
+                compared += n;
+            }
+        }
+        assert_eq!(compared, 9950);
+    }
 
     #[test]
     fn all_finite_finds_any_non_finite_entry() {
