@@ -17,9 +17,10 @@ pub enum PathError {
         found: usize,
     },
     /// A coordinate is NaN or infinite.
-    #[error("path point {index} is not finite: ({x}, {y})")]
+    #[error("path point {} is not finite: ({x}, {y})", index + 1)]
     NonFinite {
-        /// 0-based point index.
+        /// 0-based index of the point in the list as given (the message
+        /// counts from 1, as for [`PathError::TurnsBack`]).
         index: usize,
         /// x \[m\].
         x: f64,
@@ -381,10 +382,10 @@ mod tests {
             Path::from_points(&[(1.0, 1.0), (1.0, 1.0)]).unwrap_err(),
             PathError::TooFewPoints { found: 1 }
         );
-        assert!(matches!(
-            Path::from_points(&[(0.0, 0.0), (f64::NAN, 1.0)]),
-            Err(PathError::NonFinite { index: 1, .. })
-        ));
+        let e = Path::from_points(&[(0.0, 0.0), (f64::NAN, 1.0)]).unwrap_err();
+        assert!(matches!(e, PathError::NonFinite { index: 1, .. }));
+        // Counted from 1 in the message, as the turn is: the second point.
+        assert_eq!(e.to_string(), "path point 2 is not finite: (NaN, 1)");
         assert!(Path::circle(0.0, true, 0.0, 1.0).is_err());
         // Doubling back (the third point behind the second), told at the
         // index as given (a repeated point before it is counted).
