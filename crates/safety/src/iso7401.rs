@@ -39,6 +39,11 @@ use crate::spectral::{Estimate, RandomSteer, h1};
 
 /// Test speed \[m/s\].
 pub const SPEED: f64 = 80.0 / 3.6;
+/// Largest departure of the step run's speed from [`SPEED`] after the
+/// step starts, as a share of it \[-\]: 2 %, as for ISO 4138's points
+/// here (ISO 7401's own tolerance is not confirmed). A run beyond it is
+/// not a constant-speed test and is reported as not run.
+pub const MAX_SPEED_DEVIATION: f64 = 0.02;
 /// Steady-state lateral acceleration of the step \[m/s^2\].
 pub const STEP_AY: f64 = 4.0;
 /// Step transition \[s\].
@@ -126,6 +131,47 @@ fn pedals() -> Option<LongitudinalParams> {
 fn step_amplitude(setup: &TestSetup) -> f64 {
     let b = Bicycle::from_params(&setup.params);
     (b.wheelbase() / (SPEED * SPEED) + b.understeer_gradient()) * STEP_AY / b.steering_ratio
+}
+
+/// The speed over `t >= from`: (mean, min, max) \[m/s\]; `None` without
+/// samples there.
+fn speed_band(t: &[f64], u: &[f64], from: f64) -> Option<(f64, f64, f64)> {
+    let (mut sum, mut n) = (0.0, 0usize);
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for (&ti, &ui) in t.iter().zip(u) {
+        if ti >= from {
+            sum += ui;
+            n += 1;
+            // A NaN speed stays in the band (`f64::min` would skip it).
+            if ui < lo || ui.is_nan() || lo.is_nan() {
+                lo = if lo.is_nan() { lo } else { ui };
+            }
+            if ui > hi || ui.is_nan() || hi.is_nan() {
+                hi = if hi.is_nan() { hi } else { ui };
+            }
+        }
+    }
+    (n > 0).then(|| (sum / n as f64, lo, hi))
+}
+
+/// Why a step run whose speed ranged over `[lo, hi]` \[m/s\] is not a
+/// constant-speed test at `target` \[m/s\], if it is not.
+fn speed_not_held(lo: f64, hi: f64, target: f64) -> Option<String> {
+    let (below, above) = ((lo - target).abs(), (hi - target).abs());
+    // Not `f64::max`, which would drop a NaN.
+    let deviation = if below > above || below.is_nan() {
+        below
+    } else {
+        above
+    } / target;
+    // A NaN speed is not held either.
+    (deviation.is_nan() || deviation > MAX_SPEED_DEVIATION).then(|| {
+        format!(
+            "the speed hold kept the speed between {lo:.2} and {hi:.2} m/s after the step, {:.1} % from the test speed {target:.2} m/s at most (more than {:.0} %): not a constant-speed test",
+            100.0 * deviation,
+            100.0 * MAX_SPEED_DEVIATION
+        )
+    })
 }
 
 /// Least-squares fit `y ~ a sin(w t) + b cos(w t) + c` over `t >= from`:
@@ -276,6 +322,11 @@ pub fn run(setup: &TestSetup) -> Result<Report, SafetyError> {
         let ay_ss = bondsim_sim::metrics::signal::mean_from(&t, &ay, STEP_START + STEP_HOLD - 1.0)
             .unwrap_or(0.0);
         let ay_t90 = first_crossing(&t, &ay, 0.9 * ay_ss, t50).map(|x| x - t50);
+        let (u_mean, u_min, u_max) = speed_band(&t, &col(step_tr, "u"), STEP_START).unwrap_or((
+            f64::NAN,
+            f64::NAN,
+            f64::NAN,
+        ));
         fig_step.series.push(Series {
             label: c.label().into(),
             x: t.clone(),
@@ -415,7 +466,10 @@ pub fn run(setup: &TestSetup) -> Result<Report, SafetyError> {
             )),
         }
         let mut measured = Map::new();
-        measured.insert("speed_m_s".into(), json!(SPEED));
+        measured.insert("target_speed_m_s".into(), json!(SPEED));
+        measured.insert("speed_m_s".into(), json!(u_mean));
+        measured.insert("speed_min_m_s".into(), json!(u_min));
+        measured.insert("speed_max_m_s".into(), json!(u_max));
         measured.insert("step_amplitude_deg".into(), json!(amp.to_degrees()));
         measured.insert(
             "yaw_rate_response_time_s".into(),
@@ -456,7 +510,12 @@ pub fn run(setup: &TestSetup) -> Result<Report, SafetyError> {
                 "s",
             ),
         ];
-        variants.push(VariantReport::new(c, measured, criteria));
+        let mut report = VariantReport::new(c, measured, criteria);
+        if let Some(why) = speed_not_held(u_min, u_max, SPEED) {
+            report.could_not_run = Some(why);
+            report.pass = false;
+        }
+        variants.push(report);
     }
     let fb: Vec<f64> = (1..=40).map(|k| k as f64 * 0.05).collect();
     fig_gain.series.push(Series {
@@ -488,8 +547,9 @@ pub fn run(setup: &TestSetup) -> Result<Report, SafetyError> {
         vehicle: setup.vehicle_label.clone(),
         notes: vec![
             format!(
-                "Speed {:.0} km/h held by the speed hold. Step: hand wheel to {} deg (the bicycle model's angle for {STEP_AY} m/s^2) in {STEP_TRANSITION} s from {STEP_START} s; times from the 50 % steering instant; steady state = mean over the last second.",
+                "Speed {:.0} km/h held by the speed hold (a step run whose speed departs from it by more than {:.0} % after the step is reported as not run). Step: hand wheel to {} deg (the bicycle model's angle for {STEP_AY} m/s^2) in {STEP_TRANSITION} s from {STEP_START} s; times from the 50 % steering instant; steady state = mean over the last second.",
                 SPEED * 3.6,
+                100.0 * MAX_SPEED_DEVIATION,
                 fmt(amp.to_degrees())
             ),
             format!(
@@ -513,6 +573,31 @@ pub fn run(setup: &TestSetup) -> Result<Report, SafetyError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn speed_departure_beyond_two_percent_is_not_a_constant_speed_test() {
+        let t: Vec<f64> = (0..=600).map(|k| k as f64 * 0.01).collect();
+        // Held until the step, then slowing by 3 % linearly.
+        let u: Vec<f64> = t
+            .iter()
+            .map(|&ti| SPEED * (1.0 - 0.03 * ((ti - STEP_START).max(0.0) / 5.0)))
+            .collect();
+        let (mean, lo, hi) = speed_band(&t, &u, STEP_START).unwrap();
+        assert_eq!(hi, SPEED);
+        assert!((lo - 0.97 * SPEED).abs() < 1e-12);
+        assert!((mean - 0.985 * SPEED).abs() < 1e-3);
+        let why = speed_not_held(lo, hi, SPEED).unwrap();
+        assert!(why.contains("3.0 % from the test speed 22.22 m/s"), "{why}");
+        // Within 2 %: held; a NaN speed is not.
+        assert_eq!(speed_not_held(0.985 * SPEED, 1.01 * SPEED, SPEED), None);
+        assert!(speed_not_held(f64::NAN, SPEED, SPEED).is_some());
+        assert!(speed_not_held(SPEED, f64::NAN, SPEED).is_some());
+        let mut u_nan = u.clone();
+        u_nan[300] = f64::NAN;
+        let (_, lo, hi) = speed_band(&t, &u_nan, STEP_START).unwrap();
+        assert!(lo.is_nan() && hi.is_nan());
+        assert_eq!(speed_band(&t, &u, 100.0), None);
+    }
 
     #[test]
     fn sine_fit_recovers_amplitude_and_phase() {

@@ -29,6 +29,21 @@ fn step_and_frequency_response_of_table_1() {
     ] {
         assert!(j.get(key).is_some(), "{key}");
     }
+    // The speed measured in the step run, not the target copied: Table 1
+    // uncontrolled slows by about 0.5 % in the turn, within the 2 % that
+    // makes it a constant-speed test.
+    assert_eq!(j["target_speed_m_s"].as_f64(), Some(SPEED));
+    let (mean, lo, hi) = (
+        j["speed_m_s"].as_f64().unwrap(),
+        j["speed_min_m_s"].as_f64().unwrap(),
+        j["speed_max_m_s"].as_f64().unwrap(),
+    );
+    assert!(
+        lo < mean && mean < hi && hi <= SPEED * (1.0 + 1e-9),
+        "{lo} {mean} {hi}"
+    );
+    assert!(lo > 0.98 * SPEED && lo < 0.999 * SPEED, "{lo}");
+    assert!(r.variants[0].could_not_run.is_none());
     // The step was sized for 4 m/s^2 on the bicycle model.
     let ay = j["steady_lateral_acceleration_m_s2"].as_f64().unwrap();
     assert!((ay - 4.0).abs() < 0.4, "{ay}");
