@@ -576,6 +576,11 @@ type Block = OnceLock<[f64; BLOCK + 1]>;
 /// new seed but the same length): at most this many.
 const SPARE_TABLES: usize = 4;
 
+/// Largest table whose storage is kept, bytes: 16 MiB, about 2 million
+/// points (20 km at the default 1 cm grid). A larger table is freed when
+/// dropped, so a thread never holds more than 64 MiB of spare tables.
+const SPARE_MAX_BYTES: usize = 16 << 20;
+
 thread_local! {
     /// The dropped tables' block storage, emptied, by block count.
     static SPARE: std::cell::RefCell<Vec<Box<[Block]>>> = const { std::cell::RefCell::new(Vec::new()) };
@@ -649,7 +654,7 @@ impl SlopeTable {
 impl Drop for SlopeTable {
     fn drop(&mut self) {
         let mut blocks = std::mem::take(&mut self.blocks);
-        if blocks.is_empty() {
+        if blocks.is_empty() || std::mem::size_of_val(&*blocks) > SPARE_MAX_BYTES {
             return;
         }
         for block in blocks.iter_mut() {
@@ -910,6 +915,15 @@ mod tests {
             .collect();
         drop(many);
         assert!(SPARE.with(|s| s.borrow().len()) <= SPARE_TABLES);
+        // A table above SPARE_MAX_BYTES is freed, not kept.
+        SPARE.with(|s| s.borrow_mut().clear());
+        let long = Road::random(&p(9), 0.0, 25_000.0).unwrap();
+        assert!(
+            std::mem::size_of_val(&*long.random.as_ref().unwrap().slope_left.blocks)
+                > SPARE_MAX_BYTES
+        );
+        drop(long);
+        assert_eq!(SPARE.with(|s| s.borrow().len()), 0);
     }
 
     #[test]
