@@ -179,10 +179,21 @@ pub fn gradient(points: &[Point], f: impl Fn(&Point) -> f64) -> Option<f64> {
     gradient_to(points, LINEAR_TO, f)
 }
 
+/// Fewest steady points a gradient is fitted to \[-\]: three (our choice;
+/// the standard's minimum is not confirmed). Two points give a slope
+/// however far from straight the curve is, and no spread to judge it by:
+/// a series that ends at the second level (a car, or a controller with
+/// the path follower, that stops being steady at 1.5 m/s^2) has no
+/// gradient, rather than one from 0.5 and 1 m/s^2.
+pub const MIN_GRADIENT_POINTS: usize = 3;
+
 /// Slope of `f(point)` against a_y in g over the points with a_y <= `to`
-/// \[m/s^2\] (at least two).
+/// \[m/s^2\]; `None` with fewer than [`MIN_GRADIENT_POINTS`] there.
 pub fn gradient_to(points: &[Point], to: f64, f: impl Fn(&Point) -> f64) -> Option<f64> {
     let lin: Vec<&Point> = points.iter().filter(|p| p.ay <= to + 0.05).collect();
+    if lin.len() < MIN_GRADIENT_POINTS {
+        return None;
+    }
     let x: Vec<f64> = lin.iter().map(|p| p.ay / G).collect();
     let y: Vec<f64> = lin.iter().map(|p| f(p)).collect();
     linear_fit(&x, &y).map(|(_, b)| b)
@@ -256,20 +267,69 @@ pub fn run(setup: &TestSetup) -> Result<Report, SafetyError> {
             }
             dirs.push((left, pts));
         }
+        // The points and where the series stopped, also for a variant
+        // with too few of them for a gradient.
+        let mut all = Vec::new();
+        let mut table = String::from(
+            "| direction | target a_y [m/s^2] | a_y [m/s^2] | speed [m/s] | steering wheel [deg] | sideslip [deg] | roll [deg] | path error [m] |\n|---|---:|---:|---:|---:|---:|---:|---:|\n",
+        );
+        for (left, pts) in &dirs {
+            for p in pts {
+                all.push(json!({
+                    "direction": if *left { "left" } else { "right" },
+                    "target_ay": p.target_ay,
+                    "ay": p.ay,
+                    "speed_m_s": p.speed,
+                    "steering_wheel_deg": p.steering_wheel_deg,
+                    "sideslip_deg": p.sideslip_deg,
+                    "roll_deg": p.roll_deg,
+                    "path_error_m": p.path_error,
+                }));
+                table.push_str(&format!(
+                    "| {} | {} | {:.3} | {:.2} | {:.2} | {:.3} | {:.3} | {:.3} |\n",
+                    if *left { "left" } else { "right" },
+                    p.target_ay,
+                    p.ay,
+                    p.speed,
+                    p.steering_wheel_deg,
+                    p.sideslip_deg,
+                    p.roll_deg,
+                    p.path_error
+                ));
+            }
+        }
+        sections.push((
+            format!("Steady-state points: {}", c.label()),
+            format!(
+                "{table}\nLimit: {}",
+                if limit_note.is_empty() {
+                    format!("none up to {AY_MAX} m/s^2")
+                } else {
+                    limit_note.join("; ")
+                }
+            ),
+        ));
         let (left_pts, right_pts) = (&dirs[0].1, &dirs[1].1);
         let grads: Vec<f64> = [left_pts, right_pts]
             .iter()
             .filter_map(|p| gradient(p, |p| p.steering_wheel_deg))
             .collect();
         if grads.len() < 2 {
-            variants.push(VariantReport::not_run(
+            let mut v = VariantReport::not_run(
                 c,
                 format!(
-                    "fewer than two steady points in the linear range (a_y <= {LINEAR_TO} m/s^2) in {} direction: {}",
-                    if gradient(left_pts, |p| p.steering_wheel_deg).is_none() { "the left" } else { "the right" },
+                    "fewer than {MIN_GRADIENT_POINTS} steady points in the linear range (a_y <= {LINEAR_TO} m/s^2) in {} direction, too few for a gradient: {}",
+                    if gradient(left_pts, |p| p.steering_wheel_deg).is_none() {
+                        "the left"
+                    } else {
+                        "the right"
+                    },
                     limit_note.join("; ")
                 ),
-            ));
+            );
+            v.measured.insert("points".into(), Value::Array(all));
+            v.measured.insert("limit".into(), json!(limit_note));
+            variants.push(v);
             continue;
         }
         let ug = 0.5 * (grads[0] + grads[1]);
@@ -311,47 +371,7 @@ pub fn run(setup: &TestSetup) -> Result<Report, SafetyError> {
         measured.insert("small_ay_to_m_s2".into(), json!(SMALL_AY));
         measured.insert("highest_steady_ay_m_s2".into(), json!(max_ay));
         measured.insert("limit".into(), json!(limit_note));
-        let mut all = Vec::new();
-        let mut table = String::from(
-            "| direction | target a_y [m/s^2] | a_y [m/s^2] | speed [m/s] | steering wheel [deg] | sideslip [deg] | roll [deg] | path error [m] |\n|---|---:|---:|---:|---:|---:|---:|---:|\n",
-        );
-        for (left, pts) in &dirs {
-            for p in pts {
-                all.push(json!({
-                    "direction": if *left { "left" } else { "right" },
-                    "target_ay": p.target_ay,
-                    "ay": p.ay,
-                    "speed_m_s": p.speed,
-                    "steering_wheel_deg": p.steering_wheel_deg,
-                    "sideslip_deg": p.sideslip_deg,
-                    "roll_deg": p.roll_deg,
-                    "path_error_m": p.path_error,
-                }));
-                table.push_str(&format!(
-                    "| {} | {} | {:.3} | {:.2} | {:.2} | {:.3} | {:.3} | {:.3} |\n",
-                    if *left { "left" } else { "right" },
-                    p.target_ay,
-                    p.ay,
-                    p.speed,
-                    p.steering_wheel_deg,
-                    p.sideslip_deg,
-                    p.roll_deg,
-                    p.path_error
-                ));
-            }
-        }
         measured.insert("points".into(), Value::Array(all));
-        sections.push((
-            format!("Steady-state points: {}", c.label()),
-            format!(
-                "{table}\nLimit: {}",
-                if limit_note.is_empty() {
-                    format!("none up to {AY_MAX} m/s^2")
-                } else {
-                    limit_note.join("; ")
-                }
-            ),
-        ));
         let criteria = vec![Criterion::new(
             "understeer_gradient",
             ug,

@@ -76,3 +76,28 @@ fn an_oversteering_car_has_a_negative_gradient() {
     eprintln!("rear heavy: {g:.3} deg/g, bicycle {b:.3}");
     assert!(g < 0.0 && (g - b).abs() < 0.05 * b.abs(), "{g} vs {b}");
 }
+
+#[test]
+fn a_gradient_needs_three_steady_points() {
+    // Points on a straight line of 40 deg/g: two are too few (a slope
+    // however curved the series), three give the line's slope.
+    let at = |ay: f64| Point {
+        target_ay: ay,
+        ay,
+        steering_wheel_deg: 30.0 + 40.0 * ay / 9.81,
+        sideslip_deg: 0.0,
+        roll_deg: 0.0,
+        speed: (ay * 100.0).sqrt(),
+        path_error: 0.0,
+    };
+    assert_eq!(iso4138::MIN_GRADIENT_POINTS, 3);
+    let two = [at(0.5), at(1.0)];
+    assert_eq!(gradient(&two, |p| p.steering_wheel_deg), None);
+    let three = [at(0.5), at(1.0), at(1.5)];
+    let g = gradient(&three, |p| p.steering_wheel_deg).unwrap();
+    // x = a_y / g with the same g: the slope is 40 deg/g.
+    assert!((g - 40.0).abs() < 1e-9, "{g}");
+    // Points beyond the range do not count toward the three.
+    let beyond = [at(0.5), at(1.0), at(LINEAR_TO + 1.0)];
+    assert_eq!(gradient(&beyond, |p| p.steering_wheel_deg), None);
+}
