@@ -121,14 +121,15 @@ fn the_first_unknown_top_level_key_is_reported_at_its_own_line() {
 }
 
 /// A fresh folder under the system temp folder, removed with its contents
-/// when dropped (also when the test fails).
-struct TempDir(std::path::PathBuf);
+/// when dropped (also when the test fails): the `tempfile` crate's guard.
+struct TempDir(tempfile::TempDir);
 
 impl TempDir {
     fn new(tag: &str) -> Self {
-        let dir = std::env::temp_dir().join(format!("bondsim-{tag}-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
-        std::fs::create_dir_all(&dir).unwrap();
+        let dir = tempfile::Builder::new()
+            .prefix(&format!("bondsim-{tag}-"))
+            .tempdir()
+            .expect("a temporary folder");
         Self(dir)
     }
 }
@@ -136,13 +137,7 @@ impl TempDir {
 impl std::ops::Deref for TempDir {
     type Target = std::path::Path;
     fn deref(&self) -> &std::path::Path {
-        &self.0
-    }
-}
-
-impl Drop for TempDir {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
+        self.0.path()
     }
 }
 
