@@ -451,16 +451,7 @@ fn rotate_avx(waves: &[LevelWave], anchor: f64, out: &mut [f64]) {
     out.fill(0.0);
     let mut chunks = waves.chunks_exact(LANES);
     for group in &mut chunks {
-        let mut ak = [0.0; LANES];
-        let mut s = [0.0; LANES];
-        let mut c = [0.0; LANES];
-        let mut sd = [0.0; LANES];
-        let mut cd = [0.0; LANES];
-        for (i, w) in group.iter().enumerate() {
-            ak[i] = w.ak;
-            (sd[i], cd[i]) = (w.sd, w.cd);
-            (s[i], c[i]) = (w.k * anchor + w.phase).sin_cos();
-        }
+        let (ak, mut s, mut c, sd, cd) = group_phasors(group, anchor);
         // Waves 0..4 and 4..8 of the group.
         let (ak0, ak1) = (load(&ak[..4]), load(&ak[4..]));
         let (sd0, sd1) = (load(&sd[..4]), load(&sd[4..]));
@@ -502,18 +493,7 @@ fn rotate_avx(waves: &[LevelWave], anchor: f64, out: &mut [f64]) {
             store(&mut s[4..], s1);
             store(&mut c[..4], c0);
             store(&mut c[4..], c1);
-            for v in rest.iter_mut() {
-                let mut acc = *v;
-                for i in 0..LANES {
-                    acc -= ak[i] * s[i];
-                }
-                *v = acc;
-                for i in 0..LANES {
-                    let s_new = s[i] * cd[i] + c[i] * sd[i];
-                    c[i] = c[i] * cd[i] - s[i] * sd[i];
-                    s[i] = s_new;
-                }
-            }
+            step_points(rest, &ak, &mut s, &mut c, &sd, &cd);
         }
     }
     rotate_rest(chunks.remainder(), anchor, out);
@@ -525,30 +505,57 @@ fn rotate_kernel(waves: &[LevelWave], anchor: f64, out: &mut [f64]) {
     out.fill(0.0);
     let mut chunks = waves.chunks_exact(LANES);
     for group in &mut chunks {
-        let mut ak = [0.0; LANES];
-        let mut s = [0.0; LANES];
-        let mut c = [0.0; LANES];
-        let mut sd = [0.0; LANES];
-        let mut cd = [0.0; LANES];
-        for (i, w) in group.iter().enumerate() {
-            ak[i] = w.ak;
-            (sd[i], cd[i]) = (w.sd, w.cd);
-            (s[i], c[i]) = (w.k * anchor + w.phase).sin_cos();
-        }
-        for v in out.iter_mut() {
-            let mut acc = *v;
-            for i in 0..LANES {
-                acc -= ak[i] * s[i];
-            }
-            *v = acc;
-            for i in 0..LANES {
-                let s_new = s[i] * cd[i] + c[i] * sd[i];
-                c[i] = c[i] * cd[i] - s[i] * sd[i];
-                s[i] = s_new;
-            }
-        }
+        let (ak, mut s, mut c, sd, cd) = group_phasors(group, anchor);
+        step_points(out, &ak, &mut s, &mut c, &sd, &cd);
     }
     rotate_rest(chunks.remainder(), anchor, out);
+}
+
+/// One value per wave of a group.
+type Lanes = [f64; LANES];
+
+/// A group of [`LANES`] waves as lanes: amplitude times wavenumber `ak`,
+/// each phasor `(s, c)` at `anchor` \[m\] and its step `(sd, cd)`.
+#[inline(always)]
+fn group_phasors(group: &[LevelWave], anchor: f64) -> (Lanes, Lanes, Lanes, Lanes, Lanes) {
+    let mut ak = [0.0; LANES];
+    let mut s = [0.0; LANES];
+    let mut c = [0.0; LANES];
+    let mut sd = [0.0; LANES];
+    let mut cd = [0.0; LANES];
+    for (i, w) in group.iter().enumerate() {
+        ak[i] = w.ak;
+        (sd[i], cd[i]) = (w.sd, w.cd);
+        (s[i], c[i]) = (w.k * anchor + w.phase).sin_cos();
+    }
+    (ak, s, c, sd, cd)
+}
+
+/// Subtracts a group of [`LANES`] waves from each point of `out` in wave
+/// order, stepping each wave's phasor `(s, c)` by its `(sd, cd)` after each
+/// point: the baseline kernel's loop, and the AVX kernel's for its last
+/// points.
+#[inline(always)]
+fn step_points(
+    out: &mut [f64],
+    ak: &[f64; LANES],
+    s: &mut [f64; LANES],
+    c: &mut [f64; LANES],
+    sd: &[f64; LANES],
+    cd: &[f64; LANES],
+) {
+    for v in out.iter_mut() {
+        let mut acc = *v;
+        for i in 0..LANES {
+            acc -= ak[i] * s[i];
+        }
+        *v = acc;
+        for i in 0..LANES {
+            let s_new = s[i] * cd[i] + c[i] * sd[i];
+            c[i] = c[i] * cd[i] - s[i] * sd[i];
+            s[i] = s_new;
+        }
+    }
 }
 
 /// The waves after the last group of [`LANES`], one at a time.
