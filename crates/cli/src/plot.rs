@@ -255,9 +255,7 @@ pub fn draw_stacked(path: &Path, charts: &[Chart]) -> Result<(), PlotError> {
             paint(&root, charts)?;
             root.present().map_err(|e| e.to_string())
         })();
-        let bytes = drawn.and_then(|()| encode_png(buffer.pixels(), size));
-        buffer.give_back();
-        bytes.map_err(fail)?
+        return write_png(path, buffer, size, drawn);
     };
     std::fs::write(path, bytes).map_err(|e| fail(format!("cannot write: {e}")))
 }
@@ -286,22 +284,54 @@ where
         paint(&root)?;
         root.present().map_err(|e| e.to_string())
     })();
-    let bytes = drawn.and_then(|()| encode_png(buffer.pixels(), size));
-    buffer.give_back();
-    std::fs::write(path, bytes.map_err(fail)?).map_err(|e| fail(format!("cannot write: {e}")))
+    write_png(path, buffer, size, drawn)
 }
 
-/// Pixel buffers of finished PNG figures, kept for the next figure: a
-/// fresh 1.5-2.2 MB buffer costs a page fault (and the kernel zeroing the
-/// page) for each of its 370-530 pages on first touch, every figure again
-/// once the allocator returns the freed buffer to the system. At most
-/// [`POOL_MAX`] are kept (one per drawing thread of `run`).
-static POOL: Mutex<Vec<Vec<u8>>> = Mutex::new(Vec::new());
+/// Byte buffers of finished PNG figures, kept for the next figure: a
+/// fresh buffer costs a page fault (and the kernel zeroing the page) for
+/// each of its pages on first touch, 2.6-3.9 us each on the two-core
+/// machine of docs/performance.md, and every figure pays them again once
+/// the allocator returns the freed buffer to the system. At most
+/// [`POOL_MAX`] are kept (one per drawing thread of `run`, and spare).
+struct BufferPool(Mutex<Vec<Vec<u8>>>);
 
-/// Most buffers kept in [`POOL`].
+/// Most buffers kept in a [`BufferPool`].
 const POOL_MAX: usize = 4;
 
-/// A pixel buffer taken from [`POOL`] for one figure.
+/// The pixel buffers (1.5-2.2 MB each: 370-530 pages).
+static PIXELS: BufferPool = BufferPool(Mutex::new(Vec::new()));
+
+/// The encoded images' buffers (90-260 KB each for the figures of `run`).
+static ENCODED: BufferPool = BufferPool(Mutex::new(Vec::new()));
+
+impl BufferPool {
+    /// A pooled buffer: the smallest whose capacity holds `len` bytes, else
+    /// the largest (to grow); empty if the pool is.
+    fn take(&self, len: usize) -> Vec<u8> {
+        self.0
+            .lock()
+            .ok()
+            .and_then(|mut p| {
+                let fit = (0..p.len())
+                    .filter(|&i| p[i].capacity() >= len)
+                    .min_by_key(|&i| p[i].capacity())
+                    .or_else(|| (0..p.len()).max_by_key(|&i| p[i].capacity()));
+                fit.map(|i| p.swap_remove(i))
+            })
+            .unwrap_or_default()
+    }
+
+    /// Keeps `buffer` for a later figure (dropped if the pool is full).
+    fn give_back(&self, buffer: Vec<u8>) {
+        if let Ok(mut p) = self.0.lock()
+            && p.len() < POOL_MAX
+        {
+            p.push(buffer);
+        }
+    }
+}
+
+/// A pixel buffer taken from [`PIXELS`] for one figure.
 struct PixelBuffer {
     data: Vec<u8>,
     len: usize,
@@ -312,24 +342,13 @@ impl PixelBuffer {
     /// last figure left) or a new one.
     fn take(size: (u32, u32)) -> Self {
         let len = size.0 as usize * size.1 as usize * 3;
-        let pooled = POOL.lock().ok().and_then(|mut p| {
-            // The smallest buffer that fits, else the largest to grow.
-            let fit = (0..p.len())
-                .filter(|&i| p[i].len() >= len)
-                .min_by_key(|&i| p[i].len())
-                .or_else(|| (0..p.len()).max_by_key(|&i| p[i].len()));
-            fit.map(|i| p.swap_remove(i))
-        });
-        let data = match pooled {
-            Some(mut d) => {
-                if d.len() < len {
-                    d.resize(len, 0);
-                }
-                d
-            }
+        let mut data = PIXELS.take(len);
+        if data.is_empty() {
             // Zeroed pages straight from the system, mapped on first touch.
-            None => vec![0u8; len],
-        };
+            data = vec![0u8; len];
+        } else if data.len() < len {
+            data.resize(len, 0);
+        }
         Self { data, len }
     }
 
@@ -337,36 +356,28 @@ impl PixelBuffer {
     fn pixels(&mut self) -> &mut [u8] {
         &mut self.data[..self.len]
     }
-
-    /// Returns the buffer to the pool (dropped if the pool is full).
-    fn give_back(self) {
-        if let Ok(mut p) = POOL.lock()
-            && p.len() < POOL_MAX
-        {
-            p.push(self.data);
-        }
-    }
 }
 
-/// Prepares the PNG figures of a command before it has data to draw:
-/// registers the font and puts `buffers` pixel buffers of the largest
-/// figure (a two-panel stack) into the pool, each page already touched, so
-/// that a thread with nothing else to do (while `run` simulates) takes the
-/// page faults off the drawing threads.
-pub fn warm_up(buffers: usize) {
-    let _ = register_font();
-    let _ = glyph_font();
-    let size = (SIZE.0, 2 * PANEL_HEIGHT);
-    let mut taken: Vec<PixelBuffer> = (0..buffers.min(POOL_MAX))
-        .map(|_| PixelBuffer::take(size))
-        .collect();
-    for b in &mut taken {
-        // Touch every page (a zeroed allocation may be lazily mapped).
-        b.pixels().fill(255);
-    }
-    for b in taken {
-        b.give_back();
-    }
+/// Encodes the figure drawn into `buffer` (`size` pixels) unless drawing
+/// failed (`drawn`), writes it to `path` in one go, and returns both
+/// buffers to their pools.
+fn write_png(
+    path: &Path,
+    mut buffer: PixelBuffer,
+    size: (u32, u32),
+    drawn: Result<(), String>,
+) -> Result<(), PlotError> {
+    let fail = |message: String| PlotError {
+        path: path.display().to_string(),
+        message,
+    };
+    let out = ENCODED.take(buffer.len / 6 + 1024);
+    let encoded = drawn.and_then(|()| encode_png(buffer.pixels(), size, out));
+    PIXELS.give_back(buffer.data);
+    let bytes = encoded.map_err(fail)?;
+    let written = std::fs::write(path, &bytes).map_err(|e| fail(format!("cannot write: {e}")));
+    ENCODED.give_back(bytes);
+    written
 }
 
 /// Encodes an RGB buffer as PNG, every row with the Paeth filter and the
@@ -384,14 +395,15 @@ pub fn warm_up(buffers: usize) {
 /// the bytes are the same as the `png` crate's (the same filtered rows
 /// into the same compressor, one IDAT chunk), test
 /// `png_encoding_matches_the_png_crate`.
-fn encode_png(rgb: &[u8], (w, h): (u32, u32)) -> Result<Vec<u8>, String> {
+fn encode_png(rgb: &[u8], (w, h): (u32, u32), mut out: Vec<u8>) -> Result<Vec<u8>, String> {
     use std::io::Write;
     let stride = w as usize * 3;
     if w == 0 || h == 0 || rgb.len() != stride * h as usize {
         return Err(format!("cannot encode the PNG: {w} x {h} pixels"));
     }
     let io = |e: std::io::Error| format!("cannot encode the PNG: {e}");
-    let mut out = Vec::with_capacity(rgb.len() / 6 + 1024);
+    out.clear();
+    out.reserve(rgb.len() / 6 + 1024);
     out.extend_from_slice(b"\x89PNG\r\n\x1a\n");
     let mut header = Vec::with_capacity(13);
     header.extend_from_slice(&w.to_be_bytes());
@@ -1472,8 +1484,8 @@ mod tests {
 
     #[test]
     fn pooled_buffers_are_painted_over() {
-        // A figure drawn into a buffer that held another figure is the
-        // same as one drawn into a fresh buffer.
+        // A figure drawn into pixel and output buffers that held another
+        // figure is the same as one drawn into fresh buffers.
         let dir = std::env::temp_dir().join(format!("bondsim-pool-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let small = Chart::new("small", "x [m]", "y [m]").with(Series::new(
@@ -1487,7 +1499,6 @@ mod tests {
             (0..500).map(|i| f64::from(i % 17)).collect(),
         ));
         draw(&dir.join("first.png"), &small).unwrap();
-        warm_up(POOL_MAX);
         for _ in 0..POOL_MAX {
             draw_stacked(&dir.join("busy.png"), &[busy.clone(), busy.clone()]).unwrap();
         }
@@ -1556,7 +1567,7 @@ mod tests {
                     .write_image(&rgb, w, h, image::ColorType::Rgb8)
                     .unwrap();
             }
-            let got = encode_png(&rgb, (w, h)).unwrap();
+            let got = encode_png(&rgb, (w, h), Vec::new()).unwrap();
             // The png crate stores small images uncompressed.
             if w * h >= 10_000 {
                 assert!(got == want, "{w} x {h}");
@@ -1564,7 +1575,7 @@ mod tests {
             let back = image::load_from_memory(&got).unwrap().to_rgb8();
             assert_eq!(back.into_raw(), rgb);
         }
-        assert!(encode_png(&[0; 5], (1, 2)).is_err());
+        assert!(encode_png(&[0; 5], (1, 2), Vec::new()).is_err());
     }
 
     #[test]

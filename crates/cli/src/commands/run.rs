@@ -105,18 +105,13 @@ pub fn run(args: RunArgs, out: &mut dyn Write) -> Result<(), CliError> {
         .unwrap_or_else(|| default_out_dir(&args.scenario));
     let mut folder = OutputDir::prepare(&dir, args.force).map_err(RunError::from)?;
 
-    // A helper thread prepares the figures' pixel buffers (their page
-    // faults) while this one simulates; SVG figures need none.
-    let png = args.figures == plot::Format::Png;
-    let warm = std::thread::spawn(move || {
-        if png {
-            plot::warm_up(2);
-        }
-    });
+    // The simulation runs alone: a helper thread preparing the figures'
+    // pixel buffers meanwhile (their page faults) made the whole run about
+    // 2 ms slower on a two-core machine, the simulation slowing by more
+    // than the figures gained (docs/performance.md, issue 9 session 7).
     let bar = progress_bar(None, &stem, sim.config().duration);
     let trace = run_simulation(&mut sim, &label, &bar)?;
     bar.finish_and_clear();
-    let _ = warm.join();
 
     // The figures and the trace files are written by two threads, each
     // taking the next job of the list: the costliest figures first (the
