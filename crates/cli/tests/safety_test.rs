@@ -128,6 +128,30 @@ fn bad_input_is_a_message() {
     let o = bondsim(&["test", f.to_str().unwrap(), "--out", o_s]);
     assert_eq!(o.status.code(), Some(1));
     assert!(stderr(&o).contains("speed"), "{}", stderr(&o));
+    // The controllers' settings: checked as a scenario's, named by line.
+    for (body, want) in [
+        (
+            "[control.steer]\nkii = 1.0\n",
+            "t.toml:4: `control.steer.kii`: unknown field `kii`",
+        ),
+        (
+            "[control.brake]\nki = -3.0\n",
+            "t.toml:4: `control.brake.ki`: expected a finite number >= 0, found -3",
+        ),
+        (
+            "[control]\nyaw = \"brake\"\n",
+            "t.toml:4: `control.yaw`: expected `[control.steer]` or `[control.brake]`",
+        ),
+    ] {
+        std::fs::write(&f, format!("[test]\nprocedure = \"iso4138\"\n{body}")).unwrap();
+        let o = bondsim(&["test", f.to_str().unwrap(), "--out", o_s]);
+        assert_eq!(o.status.code(), Some(1), "{body}");
+        assert!(stderr(&o).contains(want), "{body}: {}", stderr(&o));
+        assert!(
+            !out.exists(),
+            "{body}: an output folder after a bad test file"
+        );
+    }
     assert!(!stderr(&o).contains("panicked"));
 }
 

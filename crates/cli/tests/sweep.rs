@@ -550,6 +550,7 @@ values = [0.25, 1.0]
 #[test]
 fn bad_procedure_sweeps_are_named_before_any_run() {
     let head = "[sweep]\nprocedure = \"fmvss126\"\nmetrics = [\"pass\"]\n";
+    let steer = "[sweep]\nprocedure = \"fmvss126\"\ncontrol = \"steer\"\nmetrics = [\"pass\"]\n";
     let cases: &[(String, &str)] = &[
         (
             "[sweep]\nprocedure = \"fmvss999\"\n".to_string(),
@@ -586,6 +587,28 @@ fn bad_procedure_sweeps_are_named_before_any_run() {
         (
             format!("{head}[[sweep.axis]]\nkey = \"control\"\nvalues = [\"none\", \"abs\"]\n"),
             "sweep.toml:5: axis `control`: value 2 of 2 (abs): `control`: unknown control `abs`",
+        ),
+        // The yaw controllers' keys: checked as a scenario's, and only on
+        // runs of that controller.
+        (
+            format!("{head}[[sweep.axis]]\nkey = \"control.steer.ki\"\nvalues = [300.0]\n"),
+            "sweep.toml:5: `control.steer.ki`: sets the steer controller, but every run is control `none`: set `sweep.control = \"steer\"` or add a `control` axis",
+        ),
+        (
+            format!("{steer}[[sweep.axis]]\nkey = \"control.steer.kii\"\nvalues = [1.0]\n"),
+            "sweep.toml:6: axis `control.steer.kii`: value 1 of 1 (1.0): `control.steer.kii`: unknown field `kii`, expected one of `kp`, `ki`",
+        ),
+        (
+            format!("{steer}[[sweep.axis]]\nkey = \"control.steer.ki\"\nvalues = [300.0, -1.0]\n"),
+            "sweep.toml:6: axis `control.steer.ki`: value 2 of 2 (-1.0): `control.steer.ki`: expected a finite number >= 0, found -1",
+        ),
+        (
+            format!("{steer}[[sweep.axis]]\nkey = \"control.brake.ki\"\nvalues = [1e12]\n"),
+            "sweep.toml:6: `control.brake.ki`: sets the brake controller, but every run is control `steer`",
+        ),
+        (
+            format!("{head}[[sweep.axis]]\nkey = \"control.yaw\"\nvalues = [\"steer\"]\n"),
+            "sweep.toml:5: `sweep.axis[1].key`: a vehicle key (`vehicle.body.mass`, `vehicle.tyre.road_friction`, ...), `control` or a yaw controller's key (`control.steer.ki`, `control.brake.kp`, ...) for a sweep of procedure `fmvss126`, found `control.yaw`",
         ),
         (
             "[sweep]\nprocedure = \"fmvss126\"\nmetrics = [\"yaw_ratio_9\"]\n".to_string(),

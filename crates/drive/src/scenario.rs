@@ -622,6 +622,119 @@ impl Scenario {
         Self::parse_from(text, file, None)
     }
 
+    /// The yaw controllers' tables `[control.steer]` and `[control.brake]`
+    /// of a file that is not a scenario (a test file of `bondsim test`, the
+    /// controller keys of a procedure sweep's run), checked exactly as a
+    /// scenario's: the parameters' own checks, a period that is a whole
+    /// multiple of the 1 ms tick of the test procedures, the possible
+    /// ranges. The file's other tables are ignored; inside `[control]` only
+    /// `steer` and `brake` may appear. Errors name `file`, the key and its
+    /// line in `text`; values outside their plausible range come back as
+    /// warnings. An absent table is the controller's defaults.
+    ///
+    /// ```
+    /// use bondsim_drive::scenario::Scenario;
+    /// let text = "[test]\nprocedure = \"iso4138\"\n[control.steer]\nki = 500.0\n";
+    /// let (steer, brake, warnings) = Scenario::yaw_controls_of(text, "t.toml").unwrap();
+    /// assert_eq!((steer.ki, steer.kp, brake.ki), (500.0, 100.0, 3000.0));
+    /// assert!(warnings.is_empty());
+    /// let bad = "[control.steer]\nki = -1.0\n";
+    /// let e = Scenario::yaw_controls_of(bad, "t.toml").unwrap_err().to_string();
+    /// assert!(e.starts_with("t.toml:2: `control.steer.ki`"), "{e}");
+    /// ```
+    pub fn yaw_controls_of(
+        text: &str,
+        file: &str,
+    ) -> Result<(SteerYawParams, BrakeYawParams, Vec<ranges::ScenarioWarning>), ScenarioError> {
+        let lines = KeyLines::of(text);
+        let parse = |line: Option<usize>, message: String| ScenarioError::Parse {
+            file: match line {
+                Some(l) => format!("{file}:{l}"),
+                None => file.to_string(),
+            },
+            message,
+        };
+        let table: toml::Table = text
+            .parse()
+            .map_err(|e: toml::de::Error| parse(None, plain_message(e.to_string().trim_end())))?;
+        let mut steer = SteerYawParams::default();
+        let mut brake = BrakeYawParams::default();
+        if let Some(control) = table.get("control") {
+            let Some(control) = control.as_table() else {
+                return Err(parse(
+                    lines.line("control"),
+                    "`control`: expected a table (`[control.steer]`, `[control.brake]`)".into(),
+                ));
+            };
+            for (name, value) in control {
+                let key = format!("control.{name}");
+                let Some(t) = value
+                    .as_table()
+                    .filter(|_| name == "steer" || name == "brake")
+                else {
+                    return Err(parse(
+                        lines.line(&key),
+                        format!(
+                            "`{key}`: expected `[control.steer]` or `[control.brake]` (a test has no suspension or yaw mode of its own)"
+                        ),
+                    ));
+                };
+                // Key by key, so that a misspelt key or a wrong type names
+                // itself and its line.
+                for (k, v) in t {
+                    let one: toml::Table = std::iter::once((k.clone(), v.clone())).collect();
+                    let checked = if name == "steer" {
+                        toml::Value::Table(one).try_into::<SteerYawParams>().err()
+                    } else {
+                        toml::Value::Table(one).try_into::<BrakeYawParams>().err()
+                    };
+                    if let Some(e) = checked {
+                        let full = format!("{key}.{k}");
+                        return Err(parse(
+                            lines.line(&full),
+                            format!("`{full}`: {}", plain_message(e.to_string().trim_end())),
+                        ));
+                    }
+                }
+                let whole = toml::Value::Table(t.clone());
+                let wrong = |e: toml::de::Error| {
+                    parse(
+                        lines.line(&key),
+                        format!("`{key}`: {}", plain_message(e.to_string().trim_end())),
+                    )
+                };
+                if name == "steer" {
+                    steer = whole.try_into().map_err(wrong)?;
+                } else {
+                    brake = whole.try_into().map_err(wrong)?;
+                }
+            }
+        }
+        let mut sc = Scenario::parse_str(
+            "[sim]\nduration = 1.0\nstep = 0.001\n[initial]\nspeed = 10.0\n",
+            file,
+        )?;
+        sc.control.steer = steer;
+        sc.control.brake = brake;
+        // Both tables are checked whether written or not (the defaults pass).
+        sc.control.yaw = YawMode::Steer;
+        sc.lines = lines;
+        let cx = Ctx {
+            file,
+            lines: &sc.lines,
+        };
+        sc.check_controls(&cx)?;
+        sc.control.yaw = YawMode::Brake;
+        sc.check_controls(&cx)?;
+        sc.check_possible(&cx)?;
+        let warnings = sc
+            .warnings()
+            .into_iter()
+            .filter(|w| w.key.starts_with("control."))
+            .collect();
+        Ok((sc.control.steer, sc.control.brake, warnings))
+    }
+
     /// Parses and validates with the source file known, so files the
     /// scenario names (a path or steering table) resolve against it.
     fn parse_from(text: &str, file: &str, source: Option<&Path>) -> Result<Self, ScenarioError> {

@@ -92,12 +92,16 @@ impl Procedure {
     }
 
     /// Runs the procedure for every control variant of `setup`.
+    /// The report's notes end with the settings of the yaw controllers it
+    /// ran ([`TestSetup::controller_notes`]).
     pub fn run(self, setup: &TestSetup) -> Result<Report, SafetyError> {
-        match self {
+        let mut report = match self {
             Self::Fmvss126 { r140 } => fmvss126::run(setup, r140),
             Self::Iso3888(c) => iso3888::run(setup, c),
             Self::Iso4138 => iso4138::run(setup),
             Self::Iso7401 => iso7401::run(setup),
-        }
+        }?;
+        report.notes.extend(setup.controller_notes());
+        Ok(report)
     }
 }

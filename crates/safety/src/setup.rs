@@ -4,7 +4,9 @@
 use std::sync::Arc;
 
 use bondsim_drive::closed_loop::{DriverFeed, simulation_with_driver};
-use bondsim_drive::controller::{BrakeYaw, BrakeYawParams, NeutralSteer, SteerYaw, SteerYawParams};
+use bondsim_drive::controller::{
+    BrakeYaw, BrakeYawParams, NeutralSteer, ReferenceSpeed, SteerYaw, SteerYawParams,
+};
 use bondsim_drive::driver::SteerProfile;
 use bondsim_drive::path::Path;
 use bondsim_drive::path_follower::{PathFollower, PathFollowerParams};
@@ -64,7 +66,8 @@ pub enum SafetyError {
 }
 
 /// A control variant: the car as built, or with one of the paper's yaw
-/// controllers (section 4, default gains of `bondsim_drive::controller`).
+/// controllers (section 4; their settings are [`TestSetup::steer`] and
+/// [`TestSetup::brake`], by default `bondsim_drive::controller`'s).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Control {
@@ -123,6 +126,13 @@ pub struct TestSetup {
     /// Worker threads for the runs (default: the machine's cores). Results
     /// do not depend on it.
     pub threads: usize,
+    /// Settings of the steering-control variant's PI (a test file's
+    /// `[control.steer]`; default `bondsim_drive`'s, the gains of the
+    /// demo scenario `scenarios/steer_control.toml`).
+    pub steer: SteerYawParams,
+    /// Settings of the brake-control variant's PI (a test file's
+    /// `[control.brake]`; default `bondsim_drive`'s).
+    pub brake: BrakeYawParams,
 }
 
 impl Default for TestSetup {
@@ -206,7 +216,49 @@ impl TestSetup {
             },
             vehicle_label: "Table 1 (vehicle/default.toml)".into(),
             threads,
+            steer: SteerYawParams::default(),
+            brake: BrakeYawParams::default(),
         }
+    }
+
+    /// One paragraph per yaw-controlled variant of the setup: the
+    /// controller's settings, so a report says which gains it judged
+    /// (`bondsim test` writes them into `report.md` and `report.json`):
+    /// "default settings" or "settings given" (a test file's
+    /// `[control.steer]`, a sweep's `control.steer.*` axes).
+    pub fn controller_notes(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        let origin = |default: bool| {
+            if default {
+                "default settings"
+            } else {
+                "settings given"
+            }
+        };
+        if self.controls.contains(&Control::Steer) {
+            let p = &self.steer;
+            let from = origin(*p == SteerYawParams::default());
+            out.push(format!(
+                "Steering control ({from}): kp = {} A/(rad/s), ki = {} A/rad, current_limit = {} A, period = {} s, reference_speed = {}.",
+                p.kp, p.ki, p.current_limit, p.period, p.reference_speed
+            ));
+        }
+        if self.controls.contains(&Control::Brake) {
+            let p = &self.brake;
+            let from = origin(*p == BrakeYawParams::default());
+            out.push(format!(
+                "Brake control ({from}): kp = {} A/(rad/s), ki = {} A/rad, current_limit = {} A, slip_limit = {}, slip_action = {}, deadband = {} rad/s, period = {} s, reference_speed = {}.",
+                p.kp,
+                p.ki,
+                p.current_limit,
+                p.slip_limit,
+                format!("{:?}", p.slip_action).to_lowercase(),
+                p.deadband,
+                p.period,
+                p.reference_speed
+            ));
+        }
+        out
     }
 
     /// The plant for the parameters.
@@ -257,17 +309,22 @@ impl TestSetup {
             .map_err(|e| err(e.to_string()))?;
             driver = driver.with_path_follower(f);
         }
-        let reference = NeutralSteer::new(g.wheelbase()).map_err(|e| err(e.to_string()))?;
+        // A reference speed of "initial" is the run's initial speed.
+        let reference = |speed: ReferenceSpeed| {
+            NeutralSteer::new(g.wheelbase())
+                .and_then(|r| r.with_speed(speed.resolve(spec.speed)))
+                .map_err(|e| err(e.to_string()))
+        };
         let mut controllers: Vec<Box<dyn Controller>> =
             vec![Box::new(Passive::new("passive suspension"))];
         match control {
             Control::None => {}
             Control::Steer => controllers.push(Box::new(
-                SteerYaw::new(SteerYawParams::default(), reference)
+                SteerYaw::new(self.steer, reference(self.steer.reference_speed)?)
                     .map_err(|e| err(e.to_string()))?,
             )),
             Control::Brake => controllers.push(Box::new(
-                BrakeYaw::new(BrakeYawParams::default(), reference)
+                BrakeYaw::new(self.brake, reference(self.brake.reference_speed)?)
                     .map_err(|e| err(e.to_string()))?,
             )),
         }
@@ -339,4 +396,32 @@ impl TestSetup {
 /// Column `name` of `trace` (every procedure's trace has [`COLUMNS`]).
 pub(crate) fn col(trace: &Trace, name: &str) -> Vec<f64> {
     trace.column(name).unwrap_or_default()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn controller_notes_name_the_gains_of_the_variants_run() {
+        let mut setup = TestSetup::new(VehicleParams::default(), vec![Control::None]);
+        assert!(setup.controller_notes().is_empty());
+        setup.controls = Control::ALL.to_vec();
+        setup.steer.ki = 300.0;
+        let notes = setup.controller_notes();
+        assert_eq!(notes.len(), 2);
+        assert!(
+            notes[0].starts_with("Steering control (settings given): kp = 100 A/(rad/s), ki = 300 A/rad, current_limit = 20 A"),
+            "{}",
+            notes[0]
+        );
+        assert!(
+            notes[1].starts_with(
+                "Brake control (default settings): kp = 300 A/(rad/s), ki = 3000 A/rad"
+            ),
+            "{}",
+            notes[1]
+        );
+        assert!(notes[1].contains("slip_action = release"), "{}", notes[1]);
+    }
 }

@@ -41,3 +41,21 @@ fn iso4138_stops_where_the_car_leaves_the_circle_and_says_so() {
     let limit = j["limit"].to_string();
     assert!(limit.contains("leaves the circle"), "{limit}");
 }
+
+/// The report says which controller settings it judged (here the steering
+/// PI with a test file's ki), in the markdown and in the JSON notes.
+#[test]
+fn a_report_names_the_controller_settings_it_ran() {
+    let mut setup = on_ice();
+    setup.controls = vec![Control::Steer];
+    setup.steer.ki = 300.0;
+    let r = Procedure::from_name("iso4138")
+        .unwrap()
+        .run(&setup)
+        .unwrap();
+    let want = "Steering control (settings given): kp = 100 A/(rad/s), ki = 300 A/rad";
+    assert!(r.markdown().contains(want), "{}", r.markdown());
+    let notes = r.json()["notes"].to_string();
+    assert!(notes.contains(want), "{notes}");
+    assert!(!notes.contains("Brake control"), "{notes}");
+}

@@ -101,3 +101,28 @@ fn a_gradient_needs_three_steady_points() {
     let beyond = [at(0.5), at(1.0), at(LINEAR_TO + 1.0)];
     assert_eq!(gradient(&beyond, |p| p.steering_wheel_deg), None);
 }
+
+/// Why the steering-control variant has no gradient on Table 1: the PI's
+/// integral gain with the path follower's steering robot. At 1.5 m/s^2
+/// (12.25 m/s on the 100 m circle) the default ki = 1000 A/rad rings
+/// (a limit cycle near 3 Hz, the motor current at its 20 A limit); a third
+/// of it holds the circle steady. The gains come from the setup.
+#[test]
+fn the_steering_pis_integral_gain_decides_whether_the_circle_is_steady() {
+    let level = 1.5;
+    let steady = |ki: f64| {
+        let mut setup = TestSetup::new(VehicleParams::default(), vec![Control::Steer]);
+        setup.steer.ki = ki;
+        let job = spec(&setup, level, true).unwrap();
+        let trace = setup.run(Control::Steer, &job).unwrap();
+        let a = setup.params.body.cg_to_front_axle;
+        point(&trace, &job.path.as_ref().unwrap().0, a, level, true)
+    };
+    let e = steady(1000.0).unwrap_err();
+    assert!(e.contains("a_y is not steady at 1.5 m/s^2"), "{e}");
+    let p = steady(300.0).unwrap();
+    assert!((p.ay - level).abs() < 0.02, "{p:?}");
+    // The controller makes the car neutral: the hand wheel stays at the
+    // Ackermann angle l / R (29.9 deg), as at the lower levels.
+    assert!((p.steering_wheel_deg - 29.9).abs() < 0.3, "{p:?}");
+}

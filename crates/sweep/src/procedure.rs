@@ -3,8 +3,11 @@
 //! vehicle with the run's vehicle keys set, for one control variant.
 //!
 //! Axes name vehicle keys (`vehicle.body.mass`, checked by the vehicle
-//! parameter parser exactly as in a vehicle file) and the procedure's
-//! option `control` (`none`, `steer`, `brake`). The metrics are read from
+//! parameter parser exactly as in a vehicle file), the procedure's
+//! option `control` (`none`, `steer`, `brake`) and the yaw controllers'
+//! settings (`control.steer.ki`, `control.brake.slip_limit`, ...: the keys
+//! of a scenario's `[control.steer]` and `[control.brake]`, checked as
+//! there). The metrics are read from
 //! the procedure's report for the run's variant:
 //!
 //! | metric | value |
@@ -28,6 +31,8 @@
 use std::path::PathBuf;
 use std::sync::OnceLock;
 
+use bondsim_drive::controller::{BrakeYawParams, SteerYawParams};
+use bondsim_drive::scenario::{Scenario, ScenarioError};
 use bondsim_safety::report::VariantReport;
 use bondsim_safety::{Control, Procedure, TestSetup};
 use bondsim_vehicle::params::VehicleParams;
@@ -69,6 +74,31 @@ pub struct ProcedureMetric {
     pub unit: String,
     /// What it is.
     pub description: String,
+}
+
+/// What a procedure sweep's run is given: the vehicle (`None`: the
+/// base's), the control variant, the controllers' settings (`None`: the
+/// defaults).
+pub type RunSettings = (Option<VehicleParams>, Control, Option<Box<Gains>>);
+
+/// Whether `key` is a yaw controller's setting (`control.steer.ki`,
+/// `control.brake.slip_limit`, ...), which a procedure sweep may vary.
+pub fn is_gain_key(key: &str) -> bool {
+    ["control.steer.", "control.brake."]
+        .iter()
+        .any(|p| key.strip_prefix(p).is_some_and(|rest| !rest.is_empty()))
+}
+
+/// The yaw controllers' settings of a procedure sweep's run, checked as a
+/// scenario's `[control.steer]` and `[control.brake]`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Gains {
+    /// The steering-control variant's settings.
+    pub steer: SteerYawParams,
+    /// The brake-control variant's settings.
+    pub brake: BrakeYawParams,
+    /// Values outside their plausible range, one line each.
+    pub warnings: Vec<String>,
 }
 
 /// What a procedure run gave for its variant.
@@ -130,17 +160,16 @@ impl BaseProcedure {
         })
     }
 
-    /// The vehicle parameters (`None`: the base's, no vehicle key set) and
-    /// the control variant of a run whose axes `axes` take `values`. The
-    /// error is the vehicle parser's message or names the control.
-    pub fn with_values(
-        &self,
-        axes: &[Axis],
-        values: &[AxisValue],
-    ) -> Result<(Option<VehicleParams>, Control), String> {
+    /// The vehicle parameters (`None`: the base's, no vehicle key set), the
+    /// control variant and the yaw controllers' settings (`None`: the
+    /// defaults, no controller key set) of a run whose axes `axes` take
+    /// `values`. The error is the vehicle parser's or the scenario's
+    /// controller check's message, or names the control.
+    pub fn with_values(&self, axes: &[Axis], values: &[AxisValue]) -> Result<RunSettings, String> {
         let mut tree = self.tree.clone();
         let mut changed = false;
         let mut control = self.control;
+        let mut gains_tree = toml::Table::new();
         for (axis, value) in axes.iter().zip(values) {
             if axis.key == CONTROL_KEY {
                 let AxisValue::Text(name) = value else {
@@ -158,13 +187,52 @@ impl BaseProcedure {
                     )
                 })?;
                 changed = true;
+            } else if is_gain_key(&axis.key) {
+                set_path(&mut gains_tree, &axis.key, value.to_toml()).map_err(|m| {
+                    format!(
+                        "`{}`: {}",
+                        axis.key,
+                        m.replace("the scenario", "the controller settings")
+                    )
+                })?;
             } else {
                 return Err(format!(
-                    "`{}`: a procedure sweep varies vehicle keys and `control` only",
+                    "`{}`: a procedure sweep varies vehicle keys, `control` and the yaw controllers' keys (`control.steer.ki`, ...) only",
                     axis.key
                 ));
             }
         }
+        let gains = if gains_tree.is_empty() {
+            None
+        } else {
+            let text = toml::to_string(&gains_tree).map_err(|e| one_line(&e.to_string()))?;
+            // The message without the generated text's file and line: the
+            // sweep's error names its own file, line and axis.
+            let (steer, brake, warnings) =
+                Scenario::yaw_controls_of(&text, "sweep").map_err(|e| match e {
+                    ScenarioError::Invalid {
+                        key,
+                        expected,
+                        found,
+                        ..
+                    } => format!("`{key}`: expected {expected}, found {found}"),
+                    ScenarioError::Parse { message, .. } => one_line(&message),
+                    other => one_line(&other.to_string()),
+                })?;
+            Some(Box::new(Gains {
+                steer,
+                brake,
+                // Without the generated text's `sweep:N: ` prefix.
+                warnings: warnings
+                    .iter()
+                    .map(|w| {
+                        let text = w.to_string();
+                        text.split_once(": ")
+                            .map_or_else(|| text.clone(), |(_, rest)| rest.to_string())
+                    })
+                    .collect(),
+            }))
+        };
         let params = if changed {
             let text = toml::to_string(&tree).map_err(|e| one_line(&e.to_string()))?;
             let origin = format!("{} with the sweep's vehicle keys", self.vehicle_label);
@@ -175,7 +243,7 @@ impl BaseProcedure {
         } else {
             None
         };
-        Ok((params, control))
+        Ok((params, control, gains))
     }
 
     /// Runs the procedure for `control` on `params` (one thread: the sweep
@@ -184,10 +252,14 @@ impl BaseProcedure {
         &self,
         params: &VehicleParams,
         control: Control,
+        gains: Option<&Gains>,
     ) -> Result<ProcedureOutcome, String> {
         let mut setup = TestSetup::new(params.clone(), vec![control]);
         setup.threads = 1;
         setup.vehicle_label = self.vehicle_label.clone();
+        if let Some(g) = gains {
+            (setup.steer, setup.brake) = (g.steer, g.brake);
+        }
         let report = self.procedure.run(&setup).map_err(|e| e.to_string())?;
         let report = report
             .variants
@@ -198,11 +270,22 @@ impl BaseProcedure {
     }
 
     /// The metrics the procedure offers: those of its report for the base
-    /// vehicle and control (the procedure is run once, the first time).
+    /// vehicle and control (the procedure is run once, the first time), or
+    /// of the uncontrolled car's if the base control could not be tested.
     pub fn catalogue(&self) -> Result<&[ProcedureMetric], String> {
         self.catalogue
             .get_or_init(|| {
-                let outcome = self.run(&self.params, self.control)?;
+                let mut outcome = self.run(&self.params, self.control, None)?;
+                // The names do not depend on the variant: when the base
+                // variant cannot be tested (the steering controller's
+                // default gains ring on ISO 4138's circle, the sweep varies
+                // them), the uncontrolled car's report names them.
+                if outcome.report.could_not_run.is_some() && self.control != Control::None {
+                    let plain = self.run(&self.params, Control::None, None)?;
+                    if plain.report.could_not_run.is_none() {
+                        outcome = plain;
+                    }
+                }
                 if let Some(reason) = &outcome.report.could_not_run {
                     return Err(format!(
                         "the base vehicle could not be tested by {} ({reason}), so the procedure's metrics are unknown",
@@ -416,5 +499,49 @@ mod tests {
         assert!(
             matches!(metric_of(&not_run, "A_deg"), MetricValue::NotApplicable(m) if m.contains("too slow"))
         );
+    }
+
+    /// A procedure sweep's controller keys set the run's settings, checked
+    /// as a scenario's; without one the run keeps the defaults.
+    #[test]
+    fn controller_keys_set_the_runs_gains() {
+        let text = "[sweep]\nprocedure = \"iso4138\"\ncontrol = \"steer\"\nmetrics = [\"pass\"]\n[[sweep.axis]]\nkey = \"control.steer.ki\"\nvalues = [300.0]\n[[sweep.axis]]\nkey = \"control.steer.reference_speed\"\nvalues = [\"initial\"]\n";
+        let spec = crate::spec::SweepSpec::parse_str(text, std::path::Path::new("s.toml")).unwrap();
+        let crate::spec::Subject::Procedure(p) = &spec.subject else {
+            panic!("a procedure sweep")
+        };
+        let base = BaseProcedure::load(p, "s.toml").unwrap();
+        let values = [AxisValue::Float(300.0), AxisValue::Text("initial".into())];
+        let (params, control, gains) = base.with_values(&spec.axes, &values).unwrap();
+        assert!(params.is_none());
+        assert_eq!(control, Control::Steer);
+        let g = gains.unwrap();
+        assert_eq!(g.steer.ki, 300.0);
+        assert_eq!(
+            g.steer.reference_speed,
+            bondsim_drive::controller::ReferenceSpeed::Initial
+        );
+        assert_eq!(g.brake, BrakeYawParams::default());
+        assert!(g.warnings.is_empty());
+        // An implausible value is a warning of the run, without the
+        // generated text's file and line; an impossible one an error.
+        let values = [AxisValue::Float(2e5), AxisValue::Text("measured".into())];
+        let g = base.with_values(&spec.axes, &values).unwrap().2.unwrap();
+        assert!(
+            g.warnings[0]
+                .starts_with("`control.steer.ki` = 200000 A/rad is outside the plausible range"),
+            "{:?}",
+            g.warnings
+        );
+        let values = [AxisValue::Float(1e9), AxisValue::Text("measured".into())];
+        let e = base.with_values(&spec.axes, &values).unwrap_err();
+        assert!(
+            e.starts_with(
+                "`control.steer.ki`: expected a value in the possible range [0, 1e8] A/rad"
+            ),
+            "{e}"
+        );
+        let (_, _, none) = base.with_values(&[], &[]).unwrap();
+        assert!(none.is_none());
     }
 }

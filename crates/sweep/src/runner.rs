@@ -34,7 +34,7 @@ use crate::error::SweepError;
 use crate::manifest::{InputFile, MANIFEST_FILE, Manifest, SweepIdentity};
 use crate::metrics::{MetricSet, MetricValue};
 use crate::plan::{MAX_LHS_SAMPLES, Plan};
-use crate::procedure::{BaseProcedure, metric_of};
+use crate::procedure::{BaseProcedure, Gains, metric_of};
 use crate::results::{RESULTS_FILE, ResultsTable, RowAppender, header};
 use crate::shard::Shard;
 use crate::spec::{Design, Subject, SweepSpec};
@@ -77,8 +77,12 @@ impl Base {
                 })
             }
             Self::Procedure(b) => {
-                let (params, control) = b.with_values(axes, values)?;
-                Ok(RunInput::Procedure { params, control })
+                let (params, control, gains) = b.with_values(axes, values)?;
+                Ok(RunInput::Procedure {
+                    params,
+                    control,
+                    gains,
+                })
             }
         }
     }
@@ -94,6 +98,7 @@ enum RunInput {
     Procedure {
         params: Option<VehicleParams>,
         control: Control,
+        gains: Option<Box<Gains>>,
     },
 }
 
@@ -256,6 +261,35 @@ impl Sweep {
             }
             Subject::Procedure(p) => Base::Procedure(Box::new(BaseProcedure::load(p, &spec.file)?)),
         };
+        // A controller's key on a sweep whose runs never use that
+        // controller would give columns that change nothing.
+        if let Base::Procedure(b) = &base
+            && !spec
+                .axes
+                .iter()
+                .any(|a| a.key == crate::procedure::CONTROL_KEY)
+        {
+            for axis in &spec.axes {
+                for (prefix, control) in [
+                    ("control.steer.", Control::Steer),
+                    ("control.brake.", Control::Brake),
+                ] {
+                    if axis.key.starts_with(prefix) && b.control != control {
+                        return Err(SweepError::Spec {
+                            file: spec.file.clone(),
+                            line: axis.line,
+                            key: axis.key.clone(),
+                            message: format!(
+                                "sets the {} controller, but every run is control `{}`: set `sweep.control = \"{}\"` or add a `control` axis",
+                                control.name(),
+                                b.control.name(),
+                                control.name()
+                            ),
+                        });
+                    }
+                }
+            }
+        }
         for axis in &spec.axes {
             let mut probes: Vec<(String, AxisValue)> = Vec::new();
             match &axis.kind {
@@ -531,16 +565,27 @@ impl Sweep {
                     let values = metrics.evaluate(&self.spec.metrics, scenario, &trace);
                     (values, Some(trace), run_warnings(scenario, &sim))
                 }
-                (Base::Procedure(base), RunInput::Procedure { params, control }) => {
+                (
+                    Base::Procedure(base),
+                    RunInput::Procedure {
+                        params,
+                        control,
+                        gains,
+                    },
+                ) => {
                     let params = params.as_ref().unwrap_or(&base.params);
-                    let outcome = base.run(params, *control)?;
+                    let outcome = base.run(params, *control, gains.as_deref())?;
                     let values = self
                         .spec
                         .metrics
                         .iter()
                         .map(|m| metric_of(&outcome.report, m))
                         .collect();
-                    let warnings = params.warnings().iter().map(ToString::to_string).collect();
+                    let mut warnings: Vec<String> =
+                        params.warnings().iter().map(ToString::to_string).collect();
+                    if let Some(g) = gains {
+                        warnings.extend(g.warnings.iter().cloned());
+                    }
                     (values, None, warnings)
                 }
                 _ => unreachable!("a run's input is of its sweep's kind"),

@@ -432,9 +432,11 @@ impl SweepSpec {
                 ));
             }
             if let Subject::Procedure(p) = &subject
-                && !(axis.key.starts_with("vehicle.") || axis.key == "control")
+                && !(axis.key.starts_with("vehicle.")
+                    || axis.key == "control"
+                    || crate::procedure::is_gain_key(&axis.key))
             {
-                return Err(cx.err(a.get_ref().key.span(), &format!("sweep.axis[{}].key", i + 1), format!("a vehicle key (`vehicle.body.mass`, `vehicle.tyre.road_friction`, ...) or `control` for a sweep of procedure `{}`, found `{}`", p.name, axis.key)));
+                return Err(cx.err(a.get_ref().key.span(), &format!("sweep.axis[{}].key", i + 1), format!("a vehicle key (`vehicle.body.mass`, `vehicle.tyre.road_friction`, ...), `control` or a yaw controller's key (`control.steer.ki`, `control.brake.kp`, ...) for a sweep of procedure `{}`, found `{}`", p.name, axis.key)));
             }
             if axis.key == "vehicle.file" {
                 return Err(cx.err(a.get_ref().key.span(), &format!("sweep.axis[{}].key", i + 1), "a key with a number, string or boolean value; `vehicle.file` cannot vary (sweep the vehicle's keys instead)"));

@@ -10,10 +10,15 @@
 //! procedure = "fmvss126"          # required
 //! vehicle = "rear_heavy.toml"     # optional, relative to this file
 //! control = ["none", "steer"]     # optional; default all three
+//!
+//! [control.steer]                 # optional: the steering PI's settings,
+//! ki = 500.0                      # the keys of a scenario's [control.steer]
 //! ```
 
 use std::path::{Path, PathBuf};
 
+use bondsim_drive::controller::{BrakeYawParams, SteerYawParams};
+use bondsim_drive::scenario::Scenario;
 use bondsim_safety::report::Figure;
 use bondsim_safety::{Control, Procedure, TestSetup};
 use bondsim_vehicle::params::VehicleParams;
@@ -56,6 +61,10 @@ pub enum TestError {
     /// The vehicle file is invalid.
     #[error(transparent)]
     Vehicle(#[from] bondsim_vehicle::params::ParamsError),
+    /// A controller setting of the test file is invalid (the message names
+    /// the file, the key and its line).
+    #[error(transparent)]
+    Controls(#[from] bondsim_drive::scenario::ScenarioError),
     /// The test file is invalid.
     #[error("{file}: {message}")]
     File {
@@ -76,6 +85,11 @@ pub enum TestError {
 #[serde(deny_unknown_fields)]
 struct TestFile {
     test: TestSection,
+    /// `[control.steer]`, `[control.brake]`: checked by
+    /// `Scenario::yaw_controls_of`.
+    #[serde(default)]
+    #[allow(dead_code)]
+    control: Option<toml::Value>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -93,6 +107,7 @@ pub fn run(args: TestArgs, out: &mut dyn std::io::Write) -> Result<(), CliError>
 }
 
 fn run_inner(args: TestArgs, out: &mut dyn std::io::Write) -> Result<(), TestError> {
+    let mut gains = (SteerYawParams::default(), BrakeYawParams::default());
     let (name, mut vehicle, mut controls) = if args.procedure.ends_with(".toml") {
         let file = Path::new(&args.procedure);
         // A regular file of at most 64 MiB (not `/dev/zero`, not a folder).
@@ -114,6 +129,11 @@ fn run_inner(args: TestArgs, out: &mut dyn std::io::Write) -> Result<(), TestErr
                 .collect::<Vec<_>>()
                 .join("\n"),
         })?;
+        let (steer, brake, warnings) = Scenario::yaw_controls_of(&text, &args.procedure)?;
+        for w in &warnings {
+            eprintln!("warning: {w}");
+        }
+        gains = (steer, brake);
         let dir = file.parent().unwrap_or(Path::new("."));
         (
             tf.test.procedure,
@@ -148,6 +168,7 @@ fn run_inner(args: TestArgs, out: &mut dyn std::io::Write) -> Result<(), TestErr
     let mut folder = OutputDir::prepare(&target, args.force)?;
     let mut setup = TestSetup::new(params, controls);
     setup.vehicle_label = label;
+    (setup.steer, setup.brake) = gains;
     let report = procedure.run(&setup)?;
 
     let ext = args.figures.extension();

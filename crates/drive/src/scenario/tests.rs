@@ -457,3 +457,83 @@ fn bad_geometry_is_rejected_at_build() {
     let e = sc.build(&g).unwrap_err();
     assert_eq!(e.key(), Some("vehicle.front_axle"));
 }
+
+/// A test file's (or a procedure sweep's) `[control.steer]` and
+/// `[control.brake]`: the scenario's own checks, each message naming the
+/// file, the key and its line.
+#[test]
+fn yaw_controls_of_a_test_file_are_checked_as_a_scenarios() {
+    let head = "[test]\nprocedure = \"iso4138\"\n";
+    let (steer, brake, w) = Scenario::yaw_controls_of(head, "t.toml").unwrap();
+    assert_eq!(steer, SteerYawParams::default());
+    assert_eq!(brake, BrakeYawParams::default());
+    assert!(w.is_empty());
+    let text = format!(
+        "{head}[control.steer]\nki = 300.0\nreference_speed = \"initial\"\n[control.brake]\nslip_limit = 0.9\n"
+    );
+    let (steer, brake, w) = Scenario::yaw_controls_of(&text, "t.toml").unwrap();
+    assert_eq!(steer.ki, 300.0);
+    assert_eq!(steer.reference_speed, ReferenceSpeed::Initial);
+    assert_eq!(brake.slip_limit, 0.9);
+    // 0.9 is possible but implausible: a warning with its line.
+    assert_eq!(w.len(), 1);
+    assert!(
+        w[0].to_string().starts_with(
+            "t.toml:7: `control.brake.slip_limit` = 0.9 is outside the plausible range [0.02, 0.5]"
+        ),
+        "{}",
+        w[0]
+    );
+    let cases = [
+        (
+            "[control.steer]\nkii = 5.0\n",
+            "t.toml:4: `control.steer.kii`: unknown field `kii`, expected one of `kp`, `ki`",
+        ),
+        (
+            "[control.steer]\nki = \"big\"\n",
+            "t.toml:4: `control.steer.ki`: invalid type: string \"big\", expected f64",
+        ),
+        (
+            "[control.steer]\nki = -1.0\n",
+            "t.toml:4: `control.steer.ki`: expected a finite number >= 0, found -1",
+        ),
+        (
+            "[control.steer]\nki = nan\n",
+            "t.toml:4: `control.steer.ki`: expected a finite number >= 0, found NaN",
+        ),
+        (
+            "[control.steer]\nkp = inf\n",
+            "t.toml:4: `control.steer.kp`: expected a finite number >= 0, found inf",
+        ),
+        (
+            "[control.steer]\nki = 1e9\n",
+            "t.toml:4: `control.steer.ki`: expected a value in the possible range [0, 1e8] A/rad",
+        ),
+        (
+            "[control.steer]\nperiod = 0.0015\n",
+            "t.toml:4: `control.steer.period`: expected a whole multiple of the tick, found 0.0015",
+        ),
+        (
+            "[control.brake]\nslip_action = \"dump\"\n",
+            "t.toml:4: `control.brake.slip_action`: unknown variant `dump`, expected `release` or `scale`",
+        ),
+        (
+            "[control]\nyaw = \"steer\"\n",
+            "t.toml:4: `control.yaw`: expected `[control.steer]` or `[control.brake]`",
+        ),
+        (
+            "[control]\nsteer = 5\n",
+            "t.toml:4: `control.steer`: expected `[control.steer]` or `[control.brake]`",
+        ),
+    ];
+    for (body, want) in cases {
+        let e = Scenario::yaw_controls_of(&format!("{head}{body}"), "t.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with(want), "want {want:?}\n got {e:?}");
+    }
+    let e = Scenario::yaw_controls_of("[control.steer\nki = 1\n", "t.toml")
+        .unwrap_err()
+        .to_string();
+    assert!(e.starts_with("t.toml: "), "{e}");
+}
