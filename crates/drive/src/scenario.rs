@@ -118,6 +118,23 @@ impl ScenarioError {
             _ => None,
         }
     }
+
+    /// The message without the file and line, on one line: for settings
+    /// that came from somewhere else than a file (a sweep's axis values,
+    /// a Python call's arguments), whose caller names the origin itself.
+    pub fn message(&self) -> String {
+        let text = match self {
+            Self::Invalid {
+                key,
+                expected,
+                found,
+                ..
+            } => format!("`{key}`: expected {expected}, found {found}"),
+            Self::Parse { message, .. } => message.clone(),
+            Self::Io { source, .. } => format!("cannot read: {source}"),
+        };
+        text.split_whitespace().collect::<Vec<_>>().join(" ")
+    }
 }
 
 /// `"rk4"`, `"dopri5"` or `"implicit"` ([`IntegratorKind::from_name`]).

@@ -34,6 +34,41 @@ fn control_names(control: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<String>> {
     })
 }
 
+/// A controller's settings given as a dict (``steer={"ki": 300.0}``) as
+/// the TOML table a test file's ``[control.<name>]`` holds.
+fn gains_table(name: &str, d: Option<&Bound<'_, PyDict>>) -> PyResult<Option<toml::Table>> {
+    let Some(d) = d else {
+        return Ok(None);
+    };
+    let mut t = toml::Table::new();
+    for (k, v) in d.iter() {
+        let key: String = k.extract().map_err(|_| {
+            PyTypeError::new_err(format!(
+                "{name}: expected a dict with str keys, found key {k}"
+            ))
+        })?;
+        // bool before int: Python's True is an int.
+        let value = if let Ok(b) = v.cast::<pyo3::types::PyBool>() {
+            toml::Value::Boolean(b.is_true())
+        } else if let Ok(i) = v.cast::<pyo3::types::PyInt>() {
+            toml::Value::Integer(i.extract().map_err(|_| {
+                PyValueError::new_err(format!("{name}: `{key}`: the integer {v} is too large"))
+            })?)
+        } else if let Ok(f) = v.extract::<f64>() {
+            toml::Value::Float(f)
+        } else if let Ok(s) = v.extract::<String>() {
+            toml::Value::String(s)
+        } else {
+            return Err(PyTypeError::new_err(format!(
+                "{name}: `{key}`: expected a number or a str, found {}",
+                v.get_type().name()?
+            )));
+        };
+        t.insert(key, value);
+    }
+    Ok(Some(t))
+}
+
 fn figure<'py>(py: Python<'py>, f: &Figure) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("file", &f.file)?;
@@ -75,7 +110,12 @@ fn figure<'py>(py: Python<'py>, f: &Figure) -> PyResult<Bound<'py, PyDict>> {
 /// the control variants, ``"none"``, ``"steer"``, ``"brake"``, a list of
 /// them or a comma-separated str (default all three, as the CLI).
 /// ``threads``: worker threads for the procedure's runs (default: one per
-/// core). ``figures=True`` adds ``figures``: the data of the report's
+/// core). ``steer``, ``brake``: the controllers' settings as dicts with
+/// the keys of a scenario's ``[control.steer]`` / ``[control.brake]``
+/// (``steer={"kp": 50.0, "ki": 100.0}``; a key left out keeps its
+/// default), checked as there: a bad key or value raises ``ValueError``
+/// naming it, an implausible one gives a ``UserWarning``; the report's
+/// ``notes`` list the settings each controlled variant ran with. ``figures=True`` adds ``figures``: the data of the report's
 /// figures (title, axis labels, ``series`` with numpy ``x``/``y``, and
 /// the criterion ``markers``), for plotting.
 ///
@@ -84,7 +124,8 @@ fn figure<'py>(py: Python<'py>, f: &Figure) -> PyResult<Bound<'py, PyDict>> {
 /// set up) raise ``BondsimError`` with the CLI's message; a variant that
 /// could not be driven is reported in ``could_not_run``, not raised.
 #[pyfunction]
-#[pyo3(signature = (procedure, vehicle = None, control = None, threads = None, figures = false))]
+#[pyo3(signature = (procedure, vehicle = None, control = None, threads = None, figures = false, steer = None, brake = None))]
+#[allow(clippy::too_many_arguments)]
 pub fn test<'py>(
     py: Python<'py>,
     procedure: &str,
@@ -92,6 +133,8 @@ pub fn test<'py>(
     control: Option<&Bound<'py, PyAny>>,
     threads: Option<usize>,
     figures: bool,
+    steer: Option<&Bound<'py, PyDict>>,
+    brake: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     if threads == Some(0) {
         return Err(PyValueError::new_err(
@@ -99,6 +142,28 @@ pub fn test<'py>(
         ));
     }
     let names = control_names(control)?;
+    let mut tables = toml::Table::new();
+    for (name, d) in [("steer", steer), ("brake", brake)] {
+        if let Some(t) = gains_table(name, d)? {
+            tables.insert(name.to_string(), toml::Value::Table(t));
+        }
+    }
+    let mut doc = toml::Table::new();
+    doc.insert("control".into(), toml::Value::Table(tables));
+    let text = toml::to_string(&doc).map_err(to_py)?;
+    let (steer, brake, warnings) =
+        bondsim_drive::scenario::Scenario::yaw_controls_of(&text, "test")
+            .map_err(|e| PyValueError::new_err(e.message()))?;
+    if !warnings.is_empty() {
+        let w = py.import("warnings")?;
+        for x in &warnings {
+            let text = x.to_string();
+            let text = text
+                .split_once(": ")
+                .map_or(text.as_str(), |(_, rest)| rest);
+            w.call_method1("warn", (text,))?;
+        }
+    }
     let procedure = procedure.to_string();
     let report = py
         .detach(move || -> Result<Report, String> {
@@ -120,6 +185,7 @@ pub fn test<'py>(
             };
             let mut setup = TestSetup::new(params, controls);
             setup.vehicle_label = label;
+            (setup.steer, setup.brake) = (steer, brake);
             if let Some(n) = threads {
                 setup.threads = n;
             }

@@ -158,3 +158,22 @@ def test_test_errors_are_exceptions_with_the_cli_messages(tmp_path):
         bondsim.test("fmvss126", control=3)
     with pytest.raises(ValueError, match="threads"):
         bondsim.test("fmvss126", threads=0)
+
+
+def test_test_takes_the_controllers_settings():
+    # The steering PI's gains decide how far ISO 4138's circle stays steady
+    # (docs/safety-tests.md: kp 50, ki 100 to 5.50 m/s^2; the defaults ring
+    # from 1.5 m/s^2 and are not judged).
+    slow = bondsim.test("iso4138", control="steer", steer={"kp": 50.0, "ki": 100})
+    assert slow["could_not_run"] is None
+    assert slow["highest_steady_ay_m_s2"] > 5.0
+    note = "Steering control (settings given): kp = 50 A/(rad/s), ki = 100 A/rad"
+    assert any(n.startswith(note) for n in slow["notes"]), slow["notes"]
+    with pytest.raises(ValueError, match=r"`control\.steer\.kii`: unknown field `kii`"):
+        bondsim.test("iso4138", control="steer", steer={"kii": 1.0})
+    with pytest.raises(ValueError, match=r"`control\.brake\.ki`: expected a finite number >= 0, found NaN"):
+        bondsim.test("iso4138", control="brake", brake={"ki": float("nan")})
+    with pytest.raises(TypeError, match=r"steer: `ki`: expected a number or a str, found list"):
+        bondsim.test("iso4138", steer={"ki": [1]})
+    with pytest.warns(UserWarning, match=r"`control\.steer\.ki` = 200000 A/rad is outside the plausible range"):
+        bondsim.test("iso4138", control="none", steer={"ki": 2e5})

@@ -32,7 +32,7 @@ use std::path::PathBuf;
 use std::sync::OnceLock;
 
 use bondsim_drive::controller::{BrakeYawParams, SteerYawParams};
-use bondsim_drive::scenario::{Scenario, ScenarioError};
+use bondsim_drive::scenario::Scenario;
 use bondsim_safety::report::VariantReport;
 use bondsim_safety::{Control, Procedure, TestSetup};
 use bondsim_vehicle::params::VehicleParams;
@@ -209,16 +209,7 @@ impl BaseProcedure {
             // The message without the generated text's file and line: the
             // sweep's error names its own file, line and axis.
             let (steer, brake, warnings) =
-                Scenario::yaw_controls_of(&text, "sweep").map_err(|e| match e {
-                    ScenarioError::Invalid {
-                        key,
-                        expected,
-                        found,
-                        ..
-                    } => format!("`{key}`: expected {expected}, found {found}"),
-                    ScenarioError::Parse { message, .. } => one_line(&message),
-                    other => one_line(&other.to_string()),
-                })?;
+                Scenario::yaw_controls_of(&text, "sweep").map_err(|e| e.message())?;
             Some(Box::new(Gains {
                 steer,
                 brake,
