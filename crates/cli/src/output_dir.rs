@@ -443,7 +443,8 @@ fn is_listed_path(name: &str) -> bool {
 /// The files the manifest of the bondsim run in `target` says it wrote
 /// (none if there is no readable manifest); paths relative to `target`.
 pub fn previous_files(target: &Path) -> Vec<String> {
-    previous_run(target).listed
+    // The manifest alone: not a walk of the folder, which may be `/`.
+    listed_files(target)
 }
 
 /// Every file below `dir` (recursively; symbolic links not followed) with
@@ -590,7 +591,16 @@ fn previous_run(target: &Path) -> PreviousRun {
     // Files (and empty folders) at any depth: a sweep's `figures/*.png`
     // are listed one by one in its manifest.
     let present = entries(target).into_iter().map(|(n, _)| n).collect();
-    let listed = read_manifest(&target.join(MANIFEST))
+    PreviousRun {
+        present,
+        listed: listed_files(target),
+    }
+}
+
+/// The files an earlier run's manifest in `target` lists (none without a
+/// readable manifest); never a path outside the folder.
+fn listed_files(target: &Path) -> Vec<String> {
+    read_manifest(&target.join(MANIFEST))
         .ok()
         .and_then(|s| serde_json::from_str::<Value>(&s).ok())
         .and_then(|v| {
@@ -603,8 +613,7 @@ fn previous_run(target: &Path) -> PreviousRun {
                     .collect::<Vec<_>>()
             })
         })
-        .unwrap_or_default();
-    PreviousRun { present, listed }
+        .unwrap_or_default()
 }
 
 #[cfg(test)]

@@ -376,6 +376,20 @@ fn bad_input_is_named_before_any_run() {
             "[sweep]\nscenario = \"missing.toml\"\n".to_string(),
             "missing.toml: cannot read",
         ),
+        // A sensor on no vehicle output: what only setting a run up finds,
+        // named before any run (was every run's status, exit 0).
+        (
+            format!(
+                "{head}[[sweep.axis]]\nkey = \"sensors.yaw_rte.noise_std\"\nvalues = [0.0, 0.1]\n"
+            ),
+            "sweep.toml:6: axis `sensors.yaw_rte.noise_std`: value 1 of 2 (0.0): ",
+        ),
+        (
+            format!(
+                "{head}[[sweep.axis]]\nkey = \"initial.speed\"\nrange = {{ from = 5e-324, to = 1e-323, count = 5 }}\n"
+            ),
+            "sweep.toml:7: `sweep.axis[1].range.count`: levels that differ: 5 levels from 5e-324 to 1e-323 include 5e-324 twice",
+        ),
     ];
     for (text, want) in cases {
         let dir = setup(0.2, text);
@@ -405,6 +419,10 @@ fn bad_input_is_named_before_any_run() {
         ),
         (vec!["--shard", "1"], "shard 1: expected K/N"),
         (vec!["--jobs", "0"], "--jobs: expected at least 1"),
+        (
+            vec!["--jobs", "100000"],
+            "--jobs: expected at most 1024 worker threads",
+        ),
     ] {
         let e = fails(&sweep(&dir, "out", &args));
         assert!(e.contains(want), "{args:?}: {e}");
@@ -422,7 +440,21 @@ fn bad_input_is_named_before_any_run() {
     assert!(
         e.contains("JOB_COMPLETION_INDEX=1") && e.contains("--shard-count"),
         "{e}"
+    ); // A sensor typo in the base scenario itself.
+    let dir = setup(0.2, head);
+    let mut base = std::fs::read_to_string(dir.join("base.toml")).unwrap();
+    base.push_str("\n[sensors.yaw_rte]\nnoise_std = 0.1\n");
+    std::fs::write(dir.join("base.toml"), &base).unwrap();
+    let e = fails(&sweep(&dir, "out", &[]));
+    assert!(
+        e.contains("sweep.toml: `sweep.scenario`: the base scenario is invalid: ")
+            && e.contains("base.toml:")
+            && e.contains(
+                "`sensors.yaw_rte`: expected a sensor on a vehicle output; did you mean `yaw_rate`?"
+            ),
+        "{e}"
     );
+    assert!(!dir.join("out/results.csv").exists());
 }
 
 #[test]

@@ -97,32 +97,54 @@ pub enum Scale {
     Log,
 }
 
-/// `count` levels from `from` to `to` inclusive; the last level is `to`
-/// exactly. `count` >= 1 (1 gives `from`).
+/// `count` levels from `from` to `to` inclusive; the first level is
+/// `from` and the last `to` exactly. `count` >= 1 (1 gives `from`).
+///
+/// Linear levels are `from + (to - from) i / (count - 1)`, or, where
+/// `to - from` overflows (ends near +-1.8e308), the same point as
+/// `from (1 - f) + to f`. Log levels are equal ratios computed in
+/// logarithms (no overflow of `to / from` for ends of 1e-308 and 1e308)
+/// and rounded to 15 significant digits, so that decades and other round
+/// ratios give the numbers a user writes (`1, 10, 100, 1000`, not
+/// `9.999999999999998`; the rounding is far below any sweep's resolution).
 ///
 /// ```
 /// use bondsim_sweep::axis::{Scale, range_levels};
 /// assert_eq!(range_levels(10.0, 25.0, 4, Scale::Linear), vec![10.0, 15.0, 20.0, 25.0]);
-/// let l = range_levels(1.0, 100.0, 3, Scale::Log);
-/// assert_eq!((l[0], l[2]), (1.0, 100.0));
-/// assert!((l[1] - 10.0).abs() < 1e-12);
+/// assert_eq!(range_levels(1.0, 1000.0, 4, Scale::Log), vec![1.0, 10.0, 100.0, 1000.0]);
+/// assert_eq!(range_levels(2.0, 32.0, 5, Scale::Log), vec![2.0, 4.0, 8.0, 16.0, 32.0]);
+/// assert_eq!(range_levels(1e-308, 1e308, 3, Scale::Log)[1], 1.0);
+/// assert_eq!(range_levels(-1e308, 1e308, 3, Scale::Linear), vec![-1e308, 0.0, 1e308]);
 /// ```
 pub fn range_levels(from: f64, to: f64, count: usize, scale: Scale) -> Vec<f64> {
     if count <= 1 {
         return vec![from];
     }
     let last = (count - 1) as f64;
+    let (ln_from, ln_to) = (from.ln(), to.ln());
     (0..count)
         .map(|i| {
-            if i + 1 == count {
+            if i == 0 {
+                from
+            } else if i + 1 == count {
                 to
             } else {
                 let f = i as f64 / last;
                 match scale {
-                    Scale::Linear => from + (to - from) * f,
-                    Scale::Log => from * (to / from).powf(f),
+                    Scale::Linear if (to - from).is_finite() => from + (to - from) * f,
+                    Scale::Linear => from * (1.0 - f) + to * f,
+                    Scale::Log => round_15((ln_from + (ln_to - ln_from) * f).exp()),
                 }
             }
         })
         .collect()
+}
+
+/// `v` rounded to 15 significant digits (the digits an `f64` always
+/// holds), through its decimal text: deterministic on every machine.
+fn round_15(v: f64) -> f64 {
+    if !v.is_finite() || v == 0.0 {
+        return v;
+    }
+    format!("{v:.14e}").parse().unwrap_or(v)
 }

@@ -92,7 +92,7 @@ impl Distribution {
             } else {
                 Err((
                     "high",
-                    format!("expected a value above low = {low}, found {high}"),
+                    format!("expected a value above low = {low:?}, found {high:?}"),
                 ))
             }
         };
@@ -135,7 +135,7 @@ impl Distribution {
                     Err((
                         "low",
                         format!(
-                            "an interval [{low}, {high}] with some probability under the normal (mean {mean}, std {std}); it holds {mass:e}"
+                            "an interval [{low:?}, {high:?}] with some probability under the normal (mean {mean:?}, std {std:?}); it holds {mass:e}"
                         ),
                     ))
                 }

@@ -39,6 +39,25 @@ use crate::results::{RESULTS_FILE, ResultsTable, RowAppender, header};
 use crate::shard::Shard;
 use crate::spec::{Design, Subject, SweepSpec};
 
+/// Sets `scenario`'s run up without running it (a road calibrated to an
+/// RMS acceleration is taken at a fixed level instead: calibrating runs
+/// the car): the checks only the set-up makes, as `bondsim run` reports
+/// them (the file, the line, the key).
+fn check_setup(scenario: &Scenario) -> Result<(), String> {
+    let mut s = scenario.clone();
+    if s.road.rms_cg_acceleration.take().is_some() {
+        s.road.gd0 = Some(1e-6);
+    }
+    bondsim_drive::vehicle_plant::simulation_from_scenario(&s)
+        .map(|_| ())
+        .map_err(|e| one_line(&e.to_string()))
+}
+
+/// Most worker threads a sweep starts (`--jobs`): far above any machine's
+/// cores a sweep runs on, far below where starting the threads themselves
+/// fails (tens of thousands exhaust the process's memory maps).
+pub const MAX_JOBS: usize = 1024;
+
 /// The bondsim version written into manifests.
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");
 
@@ -210,6 +229,8 @@ pub struct SweepReport {
     pub failed: u64,
     /// Whether the stop flag ended the sweep early.
     pub interrupted: bool,
+    /// Worker threads used (`--jobs`, at most the runs to do).
+    pub threads: usize,
     /// The final table.
     pub table: ResultsTable,
 }
@@ -290,6 +311,18 @@ impl Sweep {
                 }
             }
         }
+        // What only setting the run up checks (a sensor on no vehicle
+        // output, a trace column that is no signal), once for the base
+        // scenario, so that a typo is an error before any run instead of
+        // every run's status.
+        if let Base::Scenario(b) = &base {
+            check_setup(&b.scenario).map_err(|m| {
+                SweepError::Scenario(format!(
+                    "{}: `sweep.scenario`: the base scenario is invalid: {m}",
+                    spec.file
+                ))
+            })?;
+        }
         for axis in &spec.axes {
             let mut probes: Vec<(String, AxisValue)> = Vec::new();
             match &axis.kind {
@@ -305,34 +338,44 @@ impl Sweep {
                     let (lo, hi) = d.bounds();
                     if let Some(lo) = lo {
                         probes.push((
-                            format!("the distribution's lower bound ({lo})"),
+                            format!("the distribution's lower bound ({lo:?})"),
                             AxisValue::Float(lo),
                         ));
                     }
                     if let Some(hi) = hi {
                         probes.push((
-                            format!("the distribution's upper bound ({hi})"),
+                            format!("the distribution's upper bound ({hi:?})"),
                             AxisValue::Float(hi),
                         ));
                     }
                     // A value in the middle checks that the key exists and
                     // takes a number.
                     probes.push((
-                        format!("its median ({})", d.quantile(0.5)),
+                        format!("its median ({:?})", d.quantile(0.5)),
                         AxisValue::Float(d.quantile(0.5)),
                     ));
                 }
                 AxisKind::Seed => probes.push(("a seed (0)".into(), AxisValue::Int(0))),
             }
-            for (what, v) in probes {
-                base.input(std::slice::from_ref(axis), std::slice::from_ref(&v))
-                    .map_err(|message| SweepError::Axis {
-                        file: spec.file.clone(),
-                        line: axis.line,
-                        key: axis.key.clone(),
-                        what,
-                        message,
-                    })?;
+            for (i, (what, v)) in probes.into_iter().enumerate() {
+                let axis_error = |message: String| SweepError::Axis {
+                    file: spec.file.clone(),
+                    line: axis.line,
+                    key: axis.key.clone(),
+                    what: what.clone(),
+                    message,
+                };
+                let input = base
+                    .input(std::slice::from_ref(axis), std::slice::from_ref(&v))
+                    .map_err(axis_error)?;
+                // A sensor's key names the sensor: set up the first value's
+                // run, as above.
+                if i == 0
+                    && axis.key.starts_with("sensors.")
+                    && let RunInput::Scenario { scenario, .. } = &input
+                {
+                    check_setup(scenario).map_err(axis_error)?;
+                }
             }
         }
         let plan = Plan::new(&spec);
@@ -645,6 +688,13 @@ impl Sweep {
         stop: &AtomicBool,
         done: &(dyn Fn(RunRecord) + Sync),
     ) -> Result<(), SweepError> {
+        // 0 stays rayon's default (one per core); at most MAX_JOBS, and no
+        // more than the runs.
+        let jobs = if jobs == 0 {
+            0
+        } else {
+            jobs.min(MAX_JOBS).min(prepared.len().max(1))
+        };
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(jobs)
             .build()
@@ -740,11 +790,16 @@ impl Sweep {
             .filter(|r| !have.contains(r))
             .collect();
         let shard_runs = shard.runs(self.spec.runs).count() as u64;
+        // Never more threads than runs to do (a thread per run of a small
+        // sweep costs its start-up and stack for nothing), nor than
+        // MAX_JOBS.
         let jobs = if options.jobs == 0 {
             std::thread::available_parallelism().map_or(1, |n| n.get())
         } else {
             options.jobs
-        };
+        }
+        .clamp(1, MAX_JOBS)
+        .min(todo.len().max(1));
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(jobs)
             .build()
@@ -838,6 +893,7 @@ impl Sweep {
             ran: completed - have.len() as u64,
             failed,
             interrupted: completed < shard_runs,
+            threads: jobs,
             table,
         })
     }

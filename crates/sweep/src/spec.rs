@@ -601,12 +601,20 @@ fn parse_axis(
                 ));
             }
         };
-        AxisKind::Levels(
-            range_levels(from, to, count as usize, scale)
-                .into_iter()
-                .map(AxisValue::Float)
-                .collect(),
-        )
+        let levels = range_levels(from, to, count as usize, scale);
+        // Levels closer than a float can tell apart (a range over a few
+        // subnormals) would be the same run twice, as duplicate `values`.
+        if let Some(w) = levels.windows(2).find(|w| w[0] == w[1]) {
+            return Err(cx.err(
+                r.count.span(),
+                &k("count"),
+                format!(
+                    "levels that differ: {count} levels from {from:?} to {to:?} include {:?} twice (fewer levels or a wider range)",
+                    w[0]
+                ),
+            ));
+        }
+        AxisKind::Levels(levels.into_iter().map(AxisValue::Float).collect())
     } else {
         let Some(d) = &a.distribution else {
             unreachable!("one of the three is given")

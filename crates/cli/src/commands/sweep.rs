@@ -46,7 +46,8 @@ pub struct SweepArgs {
     /// Output folder.
     #[arg(long, value_name = "DIR", required = true)]
     pub out: Option<PathBuf>,
-    /// Worker threads (default: one per core).
+    /// Worker threads (default: one per core; at most 1024, and never more
+    /// than the runs to do).
     #[arg(long, value_name = "N")]
     pub jobs: Option<usize>,
     /// Run only shard K of N (K from 0 to N-1): runs K, K+N, K+2N, ...
@@ -160,6 +161,13 @@ pub fn run(args: SweepArgs, out: &mut dyn Write) -> Result<(), CliError> {
             "--jobs: expected at least 1 worker thread, found 0".into(),
         ));
     }
+    if jobs > bondsim_sweep::runner::MAX_JOBS {
+        let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+        return Err(CliError::Usage(format!(
+            "--jobs: expected at most {} worker threads (this machine has {cores} cores; a run is CPU-bound, so more threads than cores only share them), found {jobs}",
+            bondsim_sweep::runner::MAX_JOBS
+        )));
+    }
     let sweep = Sweep::load(&file)?;
     let metrics = DriveMetrics;
     sweep.check_metrics(&metrics)?;
@@ -215,14 +223,14 @@ pub fn run(args: SweepArgs, out: &mut dyn Write) -> Result<(), CliError> {
     finish_folder(&dir, &earlier)?;
     writeln!(
         out,
-        "sweep: {} ({} runs{}; shard {shard}: {} runs)",
+        "sweep: {} ({}{}; shard {shard}: {})",
         file.display(),
-        sweep.spec.runs,
+        plural(sweep.spec.runs, "run"),
         match sweep.spec.design {
             bondsim_sweep::spec::Design::Factorial => ", full factorial".to_string(),
             _ => format!(", {}", sweep.design_name()),
         },
-        report.shard_runs
+        plural(report.shard_runs, "run")
     )?;
     let rate = if wall > 0.0 {
         report.ran as f64 / wall
@@ -231,13 +239,9 @@ pub fn run(args: SweepArgs, out: &mut dyn Write) -> Result<(), CliError> {
     };
     writeln!(
         out,
-        "ran {} runs in {wall:.1} s ({rate:.0} runs/s on {} threads){}; {} failed",
-        report.ran,
-        if jobs == 0 {
-            std::thread::available_parallelism().map_or(1, |n| n.get())
-        } else {
-            jobs
-        },
+        "ran {} in {wall:.1} s ({rate:.0} runs/s on {}){}; {} failed",
+        plural(report.ran, "run"),
+        plural(report.threads as u64, "thread"),
         if report.resumed > 0 {
             format!(", {} already done", report.resumed)
         } else {
@@ -387,11 +391,11 @@ fn run_merge(args: MergeArgs, out: &mut dyn Write) -> Result<(), CliError> {
             format!("Base scenario: `{}`.", m.sweep.scenario.path)
         },
         format!(
-            "Design: {}, seed {}; {} runs, merged from {} folders.",
+            "Design: {}, seed {}; {}, merged from {}.",
             m.design,
             m.seed,
-            m.sweep.runs,
-            m.merged_from.len()
+            plural(m.sweep.runs, "run"),
+            plural(m.merged_from.len() as u64, "folder")
         ),
     ];
     let figs = if args.no_figures {
@@ -418,12 +422,21 @@ fn run_merge(args: MergeArgs, out: &mut dyn Write) -> Result<(), CliError> {
     finish_folder(&args.out, &earlier)?;
     writeln!(
         out,
-        "merged {} folders: {} runs ({} failed) into {}: results.csv, manifest.json, summary.md, {} figures",
-        args.dirs.len(),
-        m.completed,
+        "merged {}: {} ({} failed) into {}: results.csv, manifest.json, summary.md, {} figures",
+        plural(args.dirs.len() as u64, "folder"),
+        plural(m.completed, "run"),
         m.failed,
         args.out.display(),
         figs.len()
     )?;
     Ok(())
+}
+
+/// `1 run`, `2 runs`.
+fn plural(n: u64, word: &str) -> String {
+    if n == 1 {
+        format!("1 {word}")
+    } else {
+        format!("{n} {word}s")
+    }
 }
