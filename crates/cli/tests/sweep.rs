@@ -657,3 +657,45 @@ fn bad_procedure_sweeps_are_named_before_any_run() {
     let e = fails(&sweep(&dir, "out", &["--traces"]));
     assert!(e.contains("--traces"), "{e}");
 }
+
+/// A run that starts outside the model's range fails with that cause (not
+/// "the step is too large") and keeps its warnings; `bondsim run` prints
+/// the warning before the error that refers to it.
+#[test]
+fn a_run_failing_at_its_start_says_so_and_keeps_its_warnings() {
+    let dir = setup(
+        0.2,
+        "[sweep]\nscenario = \"base.toml\"\nmetrics = [\"final_speed\"]\n[[sweep.axis]]\nkey = \"initial.speed\"\nvalues = [10.0, 1000.0]\n",
+    );
+    let o = sweep(&dir, "out", &["--no-figures"]);
+    ok(&o);
+    let table = results(&dir, "out");
+    let row = table.lines().find(|l| l.starts_with("1,")).unwrap();
+    assert!(
+        row.contains("`initial.speed` = 1000 m/s is outside the plausible range [0, 70] m/s"),
+        "{row}"
+    );
+    assert!(
+        row.contains("at t = 0 s: `u` = 1000 breaks |u| <= 150 m/s; likely cause: the initial state is already outside this bound"),
+        "{row}"
+    );
+    let base = std::fs::read_to_string(dir.join("base.toml")).unwrap();
+    let fast = base.replace("speed = 12.5 ", "speed = 1000.0 ");
+    assert_ne!(base, fast);
+    std::fs::write(dir.join("fast.toml"), fast).unwrap();
+    let o = bondsim()
+        .arg("run")
+        .arg(dir.join("fast.toml"))
+        .arg("--out")
+        .arg(dir.join("run"))
+        .output()
+        .unwrap();
+    let e = fails(&o);
+    let warning = e.find("warning: ").expect("a warning");
+    let error = e.find("error: ").expect("an error");
+    assert!(warning < error, "{e}");
+    assert!(
+        e.contains("the initial state is already outside this bound"),
+        "{e}"
+    );
+}

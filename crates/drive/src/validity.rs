@@ -187,7 +187,12 @@ impl Monitor for VehicleMonitor {
             broken |= y[j].abs() > max;
         }
         if broken {
-            return Err(self.bound_violation(y));
+            let mut v = self.bound_violation(y);
+            if t <= 0.0 {
+                // Not the step: the run starts outside the bounds.
+                v.cause = "the initial state is already outside this bound: an initial value of the scenario (`initial.speed`, ...) or a vehicle parameter lies beyond the range the model is valid in (see the warnings)".into();
+            }
+            return Err(v);
         }
         let d0 = *self.static_deflection.get_or_insert_with(|| {
             let mut d = [0.0; 4];

@@ -48,7 +48,7 @@ fn check_setup(scenario: &Scenario) -> Result<(), String> {
     if s.road.rms_cg_acceleration.take().is_some() {
         s.road.gd0 = Some(1e-6);
     }
-    bondsim_drive::vehicle_plant::simulation_from_scenario(&s)
+    simulation_from_scenario(&s)
         .map(|_| ())
         .map_err(|e| one_line(&e.to_string()))
 }
@@ -586,6 +586,38 @@ impl Sweep {
             .map_err(|e| e.to_string())
     }
 
+    /// The warnings of a run's input alone: its scenario's values and its
+    /// vehicle's parameters outside their plausible range, its controller
+    /// settings' (a procedure sweep), each on one line.
+    fn input_warnings(&self, input: &RunInput) -> Vec<String> {
+        let vehicle = |p: &VehicleParams| -> Vec<String> {
+            p.warnings()
+                .iter()
+                .map(|w| one_line(&w.to_string()))
+                .collect()
+        };
+        // In the order of a finished run's warnings.
+        match (&self.base, input) {
+            (Base::Scenario(b), RunInput::Scenario { scenario, params }) => {
+                let mut out: Vec<String> = scenario
+                    .warnings()
+                    .iter()
+                    .map(ToString::to_string)
+                    .collect();
+                out.extend(vehicle(params.as_ref().unwrap_or(&b.params)));
+                out
+            }
+            (Base::Procedure(b), RunInput::Procedure { params, gains, .. }) => {
+                let mut out = vehicle(params.as_ref().unwrap_or(&b.params));
+                if let Some(g) = gains {
+                    out.extend(g.warnings.iter().cloned());
+                }
+                out
+            }
+            _ => Vec::new(),
+        }
+    }
+
     /// Runs one prepared run; never panics (a panic becomes the status).
     pub fn run_one(&self, p: &PreparedRun, metrics: &dyn MetricSet, keep_trace: bool) -> RunRecord {
         self.run_one_on(p, metrics, keep_trace, None)
@@ -646,11 +678,13 @@ impl Sweep {
         }));
         let (metrics, status, trace, warnings) = match outcome {
             Ok(Ok((m, t, w))) => (m, Ok(()), t.filter(|_| keep_trace), w),
+            // A failed run keeps the warnings known without running it
+            // (values outside their plausible range), which often say why.
             Ok(Err(e)) => (
                 Vec::new(),
                 Err(one_line(&format!("error: {e}"))),
                 None,
-                Vec::new(),
+                self.input_warnings(&p.input),
             ),
             Err(panic) => {
                 let msg = panic

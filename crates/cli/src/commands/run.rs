@@ -98,6 +98,17 @@ pub fn run(args: RunArgs, out: &mut dyn Write) -> Result<(), CliError> {
         .map_or_else(|| label.clone(), |s| s.to_string_lossy().into_owned());
     let scenario =
         Scenario::from_file(&args.scenario).map_err(|e| RunError::from(RunSetupError::from(e)))?;
+    // Values outside their plausible range (each names the file and
+    // line), printed before the run: a run they make fail says "see the
+    // warnings".
+    let scenario_warnings: Vec<String> = scenario
+        .warnings()
+        .iter()
+        .map(ToString::to_string)
+        .collect();
+    for w in &scenario_warnings {
+        eprintln!("warning: {w}");
+    }
     let mut sim = simulation_from_scenario(&scenario).map_err(RunError::from)?;
     let dir = args
         .out
@@ -188,16 +199,8 @@ pub fn run(args: RunArgs, out: &mut dyn Write) -> Result<(), CliError> {
         0.5 * end
     };
     let mut summary = Summary::from_trace(&stem, &trace, from);
-    // Values outside their plausible range (each names the file and
-    // line), then what the run met.
-    summary.warnings = scenario
-        .warnings()
-        .iter()
-        .map(ToString::to_string)
-        .collect();
-    for w in &summary.warnings {
-        eprintln!("warning: {w}");
-    }
+    // The scenario's warnings (printed above), then what the run met.
+    summary.warnings = scenario_warnings;
     for w in run_warnings(&sim) {
         eprintln!("warning: {label}: {w}");
         summary.warnings.push(w);
