@@ -53,6 +53,19 @@ fn check_setup(scenario: &Scenario) -> Result<(), String> {
         .map_err(|e| one_line(&e.to_string()))
 }
 
+/// `runs` in consecutive chunks of at most `size` (>= 1), in order.
+fn chunked(mut runs: impl Iterator<Item = u64>, size: usize) -> impl Iterator<Item = Vec<u64>> {
+    std::iter::from_fn(move || {
+        let chunk: Vec<u64> = runs.by_ref().take(size.max(1)).collect();
+        (!chunk.is_empty()).then_some(chunk)
+    })
+}
+
+/// Runs prepared at a time by [`Sweep::run_into`] (about 400 bytes each):
+/// large enough that the threads seldom wait at a chunk's end (each thread
+/// runs hundreds of a chunk's runs), small enough to keep a few MB.
+const PREPARE_CHUNK: usize = 16_384;
+
 /// Most worker threads a sweep starts (`--jobs`): far above any machine's
 /// cores a sweep runs on, far below where starting the threads themselves
 /// fails (tens of thousands exhaust the process's memory maps).
@@ -819,11 +832,12 @@ impl Sweep {
             resumed = Some(table);
         }
 
-        let todo: Vec<u64> = shard
-            .runs(self.spec.runs)
-            .filter(|r| !have.contains(r))
-            .collect();
+        // The runs to do, a chunk at a time: a sweep of 1e8 runs is never
+        // held in memory at once (its prepared runs would take 40 GB).
+        let todo = || shard.runs(self.spec.runs).filter(|r| !have.contains(r));
+        let chunks = || chunked(todo(), PREPARE_CHUNK);
         let shard_runs = shard.runs(self.spec.runs).count() as u64;
+        let todo_count = (shard_runs - have.len() as u64) as usize;
         // Never more threads than runs to do (a thread per run of a small
         // sweep costs its start-up and stack for nothing), nor than
         // MAX_JOBS.
@@ -833,12 +847,21 @@ impl Sweep {
             options.jobs
         }
         .clamp(1, MAX_JOBS)
-        .min(todo.len().max(1));
+        .min(todo_count.max(1));
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(jobs)
             .build()
             .map_err(|e| SweepError::Threads(format!("cannot start {jobs} worker threads: {e}")))?;
-        let prepared = pool.install(|| self.prepare(&todo, metrics))?;
+        // Every run is checked before the first starts (an invalid one is
+        // an error naming it); the prepared runs are dropped and made again
+        // chunk by chunk below (about 10 us a run, against milliseconds to
+        // run it). Ctrl-C stops the checking too.
+        for chunk in chunks() {
+            if stop.load(Ordering::Relaxed) {
+                break;
+            }
+            pool.install(|| self.prepare(&chunk, metrics))?;
+        }
 
         // Everything is checked: only now touch the folder.
         clear_dir(dir, options)?;
@@ -903,7 +926,13 @@ impl Sweep {
             let n = count.fetch_add(1, Ordering::Relaxed) + 1;
             progress(n, shard_runs);
         };
-        self.execute(&prepared, jobs, metrics, options.traces, stop, &done)?;
+        for chunk in chunks() {
+            if stop.load(Ordering::Relaxed) {
+                break;
+            }
+            let prepared = pool.install(|| self.prepare(&chunk, metrics))?;
+            self.execute(&prepared, jobs, metrics, options.traces, stop, &done)?;
+        }
         drop(appender);
         if let Some(e) = write_error.into_inner().ok().flatten() {
             return Err(e);
@@ -1018,4 +1047,23 @@ fn clear_dir(dir: &Path, options: &RunOptions) -> Result<(), SweepError> {
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn chunks_cover_every_run_once_in_order() {
+        let shard = Shard::new(1, 3, "1/3").unwrap();
+        let have: BTreeSet<u64> = [4, 10].into_iter().collect();
+        let todo: Vec<u64> = shard.runs(40).filter(|r| !have.contains(r)).collect();
+        for size in [1, 2, 5, 100] {
+            let chunks: Vec<Vec<u64>> =
+                chunked(shard.runs(40).filter(|r| !have.contains(r)), size).collect();
+            assert!(chunks.iter().all(|c| !c.is_empty() && c.len() <= size));
+            assert_eq!(chunks.concat(), todo, "size {size}");
+        }
+        assert_eq!(chunked(std::iter::empty(), 4).count(), 0);
+    }
 }

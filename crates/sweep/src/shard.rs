@@ -135,6 +135,23 @@ impl Shard {
             };
             return Self::new(id, n, &format!("{spec} of {n}")).map(Some);
         }
+        // A count without an index is a task that would run the whole
+        // sweep in every copy (a Job that is not Indexed, an array variable
+        // lost): refused rather than run as shard 0/1.
+        let given = [
+            ("--shard-count", count.is_some()),
+            ("BONDSIM_SHARD_COUNT", env("BONDSIM_SHARD_COUNT").is_some()),
+            (
+                "SLURM_ARRAY_TASK_COUNT",
+                env("SLURM_ARRAY_TASK_COUNT").is_some(),
+            ),
+        ];
+        if let Some((name, _)) = given.iter().find(|(_, set)| *set) {
+            return Err(shard_err(
+                name,
+                "a shard count without the task's index: set SLURM_ARRAY_TASK_ID (a Slurm array task) or JOB_COMPLETION_INDEX (a Kubernetes Indexed Job), or pass --shard K/N",
+            ));
+        }
         Ok(None)
     }
 }
@@ -228,6 +245,26 @@ mod tests {
         assert!(e.to_string().contains("0 to 7"), "{e}");
         let e = Shard::from_env(env(&[("JOB_COMPLETION_INDEX", "x")]), Some(8)).unwrap_err();
         assert!(e.to_string().contains("JOB_COMPLETION_INDEX=x"), "{e}");
-        assert_eq!(Shard::from_env(env(&[]), Some(3)).unwrap(), None);
+        assert_eq!(Shard::from_env(env(&[]), None).unwrap(), None);
+        // A count without an index would run the whole sweep in every task.
+        for (vars, count, name) in [
+            (&[][..], Some(3), "--shard-count"),
+            (
+                &[("BONDSIM_SHARD_COUNT", "4")][..],
+                None,
+                "BONDSIM_SHARD_COUNT",
+            ),
+            (
+                &[("SLURM_ARRAY_TASK_COUNT", "4")][..],
+                None,
+                "SLURM_ARRAY_TASK_COUNT",
+            ),
+        ] {
+            let e = Shard::from_env(env(vars), count).unwrap_err().to_string();
+            assert!(
+                e.contains(name) && e.contains("a shard count without the task's index"),
+                "{e}"
+            );
+        }
     }
 }
