@@ -699,3 +699,57 @@ fn a_run_failing_at_its_start_says_so_and_keeps_its_warnings() {
         "{e}"
     );
 }
+
+/// `--resume` of a folder whose task stopped before its first row (an
+/// empty `results.csv`, or only the manifest) starts the shard; one whose
+/// runs kept traces (or did not) must be resumed the same way; a changed
+/// sweep is named.
+#[test]
+fn resume_after_an_early_stop_and_with_other_options() {
+    let text = "[sweep]\nscenario = \"base.toml\"\nsamples = 4\nmetrics = [\"final_speed\"]\n[[sweep.axis]]\nkey = \"road.seed\"\ndistribution = { kind = \"seed\" }\n";
+    let dir = setup(0.2, text);
+    ok(&sweep(&dir, "out", &["--no-figures", "--traces"]));
+    let first = results(&dir, "out");
+    let e = fails(&sweep(&dir, "out", &["--no-figures", "--resume"]));
+    assert!(
+        e.contains("the runs already done kept their traces (--traces): resume with --traces too"),
+        "{e}"
+    );
+    std::fs::write(dir.join("out/results.csv"), "").unwrap();
+    ok(&sweep(
+        &dir,
+        "out",
+        &["--no-figures", "--traces", "--resume"],
+    ));
+    assert_eq!(results(&dir, "out"), first);
+    std::fs::remove_file(dir.join("out/results.csv")).unwrap();
+    ok(&sweep(
+        &dir,
+        "out",
+        &["--no-figures", "--traces", "--resume"],
+    ));
+    assert_eq!(results(&dir, "out"), first);
+    // Another sweep's folder: the difference is named.
+    std::fs::write(
+        dir.join("sweep.toml"),
+        text.replace("samples = 4", "samples = 5"),
+    )
+    .unwrap();
+    let e = fails(&sweep(
+        &dir,
+        "out",
+        &["--no-figures", "--traces", "--resume"],
+    ));
+    assert!(
+        e.contains("these results are of a different sweep: the sweep files differ"),
+        "{e}"
+    );
+    // A folder of other files is not resumed into.
+    std::fs::create_dir_all(dir.join("other")).unwrap();
+    std::fs::write(dir.join("other/notes.txt"), "mine").unwrap();
+    let e = fails(&sweep(&dir, "other", &["--no-figures", "--resume"]));
+    assert!(
+        e.contains("--resume: no results.csv and no manifest.json of a sweep here"),
+        "{e}"
+    );
+}

@@ -59,6 +59,12 @@ pub struct Manifest {
     pub failed: u64,
     /// Whether every run of the shard is present.
     pub complete: bool,
+    /// Whether each run's trace is kept in `traces/` (`--traces`); a
+    /// `--resume` must ask the same. `false` in folders written before it
+    /// was recorded, and in merged folders (`sweep merge` joins the
+    /// tables only).
+    #[serde(default)]
+    pub traces: bool,
     /// Folders this one was merged from (empty unless by `sweep merge`).
     #[serde(default)]
     pub merged_from: Vec<String>,

@@ -10,7 +10,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use crate::error::SweepError;
-use crate::manifest::{MANIFEST_FILE, Manifest};
+use crate::manifest::{MANIFEST_FILE, Manifest, SweepIdentity};
 use crate::results::{RESULTS_FILE, ResultsTable};
 
 /// What [`merge`] did.
@@ -49,8 +49,7 @@ pub fn ranges(runs: &[u64], limit: usize) -> String {
 }
 
 /// The first field where two identities differ, for the message.
-fn difference(a: &Manifest, b: &Manifest) -> String {
-    let (x, y) = (&a.sweep, &b.sweep);
+pub(crate) fn difference(x: &SweepIdentity, y: &SweepIdentity) -> String {
     if x.sweep.sha256 != y.sweep.sha256 {
         format!(
             "the sweep files differ ({} vs {})",
@@ -96,7 +95,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path, force: bool) -> Result<MergeReport, S
                         "{} and {} hold different sweeps: {}; refusing to merge",
                         dir0.display(),
                         dir.display(),
-                        difference(m0, &manifest)
+                        difference(&m0.sweep, &manifest.sweep)
                     )));
                 }
                 if *h0 != table.header {
@@ -185,6 +184,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path, force: bool) -> Result<MergeReport, S
         completed: total,
         failed,
         complete: true,
+        traces: false,
         merged_from: dirs.iter().map(|d| d.display().to_string()).collect(),
         ..m0
     };

@@ -797,12 +797,39 @@ impl Sweep {
         // What is there already.
         let mut have: BTreeSet<u64> = BTreeSet::new();
         let mut resumed: Option<ResultsTable> = None;
-        if options.resume && results.exists() {
+        let identity = self.identity();
+        let different = |old: &Manifest| SweepError::Results {
+            path: dir.join(MANIFEST_FILE).display().to_string(),
+            message: format!(
+                "these results are of a different sweep: {} (the folder's first, this run's second); use --force to start afresh",
+                crate::merge::difference(&old.sweep, &identity)
+            ),
+        };
+        // An empty table (a task stopped before writing its header) holds
+        // no runs: as if absent.
+        let empty_table = std::fs::metadata(&results).is_ok_and(|m| m.is_file() && m.len() == 0);
+        let stopped_early =
+            options.resume && !results.exists() && dir.join(MANIFEST_FILE).is_file();
+        if options.resume && (empty_table || stopped_early) {
+            // Only the same sweep's folder: its manifest must match.
             let old = Manifest::read(dir)?;
-            if old.sweep != self.identity() {
+            if old.sweep != identity {
+                return Err(different(&old));
+            }
+        }
+        if options.resume && results.exists() && !empty_table {
+            let old = Manifest::read(dir)?;
+            if old.sweep != identity {
+                return Err(different(&old));
+            }
+            if old.traces != options.traces {
                 return Err(SweepError::Results {
                     path: dir.join(MANIFEST_FILE).display().to_string(),
-                    message: "these results are of a different sweep (sweep file, scenario, vehicle file, bondsim version, axes or metrics changed); use --force to start afresh".into(),
+                    message: if old.traces {
+                        "the runs already done kept their traces (--traces): resume with --traces too, or --force to start afresh".into()
+                    } else {
+                        "the runs already done kept no traces: resume without --traces (then `bondsim run` a row's scenario for its trace), or --force to start afresh".into()
+                    },
                 });
             }
             if old.shard != shard.to_string() {
@@ -889,6 +916,7 @@ impl Sweep {
             shard,
             (shard_runs, have.len() as u64, 0, false),
             &units,
+            options.traces,
         )?;
         let appender = Mutex::new(RowAppender::open(&results, &header)?);
         let write_error: Mutex<Option<SweepError>> = Mutex::new(None);
@@ -948,6 +976,7 @@ impl Sweep {
             shard,
             (shard_runs, completed, failed, completed == shard_runs),
             &units,
+            options.traces,
         )?;
         Ok(SweepReport {
             shard,
@@ -968,6 +997,7 @@ impl Sweep {
         shard: Shard,
         counts: (u64, u64, u64, bool),
         units: &BTreeMap<String, String>,
+        traces: bool,
     ) -> Result<(), SweepError> {
         let (shard_runs, completed, failed, complete) = counts;
         Manifest {
@@ -979,6 +1009,7 @@ impl Sweep {
             completed,
             failed,
             complete,
+            traces,
             merged_from: Vec::new(),
             units: units.clone(),
         }
@@ -1011,12 +1042,14 @@ fn check_dir(dir: &Path, options: &RunOptions) -> Result<(), SweepError> {
         return Ok(());
     }
     if options.resume {
-        if dir.join(RESULTS_FILE).exists() {
+        // A table, or a task stopped before its first row (its manifest
+        // written, the table not yet): both resume.
+        if dir.join(RESULTS_FILE).exists() || dir.join(MANIFEST_FILE).is_file() {
             return Ok(());
         }
         return Err(SweepError::Results {
             path: dir.display().to_string(),
-            message: "--resume: no results.csv here to resume".into(),
+            message: "--resume: no results.csv and no manifest.json of a sweep here to resume (this folder holds other files)".into(),
         });
     }
     Err(SweepError::Results {
