@@ -757,11 +757,26 @@ impl Scenario {
     fn parse_from(text: &str, file: &str, source: Option<&Path>) -> Result<Self, ScenarioError> {
         let mut sc: Scenario = toml::from_str(text).map_err(|e| {
             // A file with no key at all (empty, or only comments).
-            let empty = text.parse::<toml::Table>().is_ok_and(|t| t.is_empty());
+            let table = text.parse::<toml::Table>().ok();
+            let empty = table.as_ref().is_some_and(toml::Table::is_empty);
+            // Another of bondsim's files given where a scenario belongs.
+            let other = table.as_ref().and_then(|t| {
+                if t.contains_key("sweep") {
+                    Some("; this is a sweep file: run it with `bondsim sweep FILE --out DIR`")
+                } else if t.contains_key("test") {
+                    Some("; this is a test file: run it with `bondsim test FILE`")
+                } else {
+                    None
+                }
+            });
             let message = if empty {
                 "the file has no settings; a scenario needs at least `[sim] duration` and `[initial] speed` (see docs/scenario-format.md)".to_string()
             } else {
-                plain_message(e.to_string().trim_end())
+                format!(
+                    "{}{}",
+                    plain_message(e.to_string().trim_end()),
+                    other.unwrap_or_default()
+                )
             };
             ScenarioError::Parse {
                 file: file.to_string(),

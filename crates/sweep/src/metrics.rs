@@ -101,10 +101,38 @@ impl MetricSet for DriveMetrics {
     }
 
     fn list(&self) -> Vec<(String, String, String)> {
+        // The window follows the run's duration ([`steady_from`]).
+        let window = format!("over t >= {DEFAULT_STEADY_FROM} s");
+        let actual = format!(
+            "over t >= {DEFAULT_STEADY_FROM} s (the second half of a run of {} s or less)",
+            2.0 * DEFAULT_STEADY_FROM
+        );
         catalogue(DEFAULT_STEADY_FROM)
             .list()
             .into_iter()
-            .map(|m| (m.name.clone(), m.unit.clone(), m.description.clone()))
+            .map(|m| {
+                let d = m.description.replace(&window, &actual);
+                (m.name.clone(), m.unit.clone(), d)
+            })
             .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_listed_window_says_it_follows_the_duration() {
+        let list = DriveMetrics.list();
+        let yaw = list.iter().find(|(n, _, _)| n == "yaw_ratio").unwrap();
+        assert!(
+            yaw.2
+                .ends_with("over t >= 5 s (the second half of a run of 10 s or less)"),
+            "{}",
+            yaw.2
+        );
+        assert_eq!(steady_from(2.0), 1.0);
+        assert_eq!(steady_from(12.0), DEFAULT_STEADY_FROM);
     }
 }

@@ -537,3 +537,26 @@ fn yaw_controls_of_a_test_file_are_checked_as_a_scenarios() {
         .to_string();
     assert!(e.starts_with("t.toml: "), "{e}");
 }
+
+/// A sweep or test file given where a scenario belongs says which command
+/// runs it.
+#[test]
+fn a_sweep_or_test_file_is_named_as_such() {
+    for (text, want) in [
+        (
+            "[sweep]\nscenario = \"a.toml\"\n",
+            "this is a sweep file: run it with `bondsim sweep FILE --out DIR`",
+        ),
+        (
+            "[test]\nprocedure = \"iso4138\"\n",
+            "this is a test file: run it with `bondsim test FILE`",
+        ),
+    ] {
+        let e = Scenario::parse_str(text, "f.toml").unwrap_err().to_string();
+        assert!(e.starts_with("f.toml: ") && e.ends_with(want), "{e}");
+    }
+    let e = Scenario::parse_str("[sim]\ndurration = 1\n", "f.toml")
+        .unwrap_err()
+        .to_string();
+    assert!(!e.contains("this is a"), "{e}");
+}
