@@ -376,6 +376,20 @@ fn bad_input_is_named_before_any_run() {
             "[sweep]\nscenario = \"missing.toml\"\n".to_string(),
             "missing.toml: cannot read",
         ),
+        (
+            "[sweep]\nscenario = \".\"\nmetrics = [\"final_speed\"]\n".to_string(),
+            "sweep.toml: `sweep.scenario`: ",
+        ),
+        (
+            format!(
+                "[sweep]\nscenario = \"base.toml\"\nmetrics = [\"final_speed\"]\n{}",
+                ["initial.speed", "vehicle.body.mass", "vehicle.tyre.road_friction", "control.skyhook.damping"]
+                    .iter()
+                    .map(|k| format!("[[sweep.axis]]\nkey = \"{k}\"\nrange = {{ from = 1.0, to = 2.0, count = 1000000 }}\n"))
+                    .collect::<String>()
+            ),
+            "a factorial of at most 100000000 runs; these axes make about 1e24",
+        ),
         // A sensor on no vehicle output: what only setting a run up finds,
         // named before any run (was every run's status, exit 0).
         (

@@ -290,7 +290,11 @@ impl Sweep {
                         "{}: `sweep.scenario`: the base scenario is invalid: {m}",
                         spec.file
                     )),
-                    other => other,
+                    // A file that cannot be read (missing, a folder,
+                    // `/dev/zero`): named with the key that names it.
+                    other => {
+                        SweepError::Scenario(format!("{}: `sweep.scenario`: {other}", spec.file))
+                    }
                 })?))
             }
             Subject::Procedure(p) => Base::Procedure(Box::new(BaseProcedure::load(p, &spec.file)?)),

@@ -461,7 +461,10 @@ impl SweepSpec {
                     return Err(cx.err(
                         span,
                         "sweep.axis",
-                        format!("a factorial of at most {MAX_RUNS} runs; these axes make {n}"),
+                        format!(
+                            "a factorial of at most {MAX_RUNS} runs; these axes make {}",
+                            factorial_size(&axes)
+                        ),
                     ));
                 }
                 n
@@ -711,6 +714,29 @@ fn parse_axis(
 }
 
 mod wrong_type;
+
+/// The number of runs of a full factorial of `axes`, in words: exact up
+/// to `u64::MAX`, else its size as a power of ten (`about 1e24`), never a
+/// saturated count.
+fn factorial_size(axes: &[Axis]) -> String {
+    let mut n: u64 = 1;
+    let mut log10 = 0.0;
+    let mut overflow = false;
+    for a in axes {
+        if let AxisKind::Levels(l) = &a.kind {
+            log10 += (l.len() as f64).log10();
+            match n.checked_mul(l.len() as u64) {
+                Some(m) => n = m,
+                None => overflow = true,
+            }
+        }
+    }
+    if overflow {
+        format!("about 1e{}", log10.round())
+    } else {
+        n.to_string()
+    }
+}
 
 #[cfg(test)]
 mod tests;
