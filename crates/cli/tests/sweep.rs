@@ -767,3 +767,20 @@ fn resume_after_an_early_stop_and_with_other_options() {
         "{e}"
     );
 }
+
+/// An array wider than the sweep: the empty shards succeed and say so.
+#[test]
+fn an_empty_shard_says_so() {
+    let dir = setup(
+        0.2,
+        "[sweep]\nscenario = \"base.toml\"\nsamples = 3\nmetrics = [\"final_speed\"]\n",
+    );
+    let out = ok(&sweep(&dir, "out", &["--no-figures", "--shard", "5/8"]));
+    assert!(
+        out.contains(
+            "note: shard 5/8 has no runs: the sweep has 3 runs, so shards 3/8 and above are empty"
+        ),
+        "{out}"
+    );
+    assert!(out.contains("ran 0 runs in"), "{out}");
+}

@@ -20,7 +20,7 @@ pub enum MetricStats {
         n: usize,
         /// Mean.
         mean: f64,
-        /// Sample standard deviation (n - 1); 0 for one value.
+        /// Sample standard deviation (n - 1); 0 for one value (shown as `-`).
         std: f64,
         /// Smallest value.
         min: f64,
@@ -290,7 +290,8 @@ impl SweepSummary {
                             "| {} | {n} | {} | {} | {} | {} | {} | {} |\n",
                             m.name,
                             num(*mean),
-                            num(*std),
+                            // One value has no spread to estimate.
+                            if *n > 1 { num(*std) } else { "-".to_string() },
                             num(*min),
                             p.join(" | "),
                             num(*max),
@@ -405,5 +406,17 @@ mod tests {
         let md = s.markdown("x", &[]);
         assert!(md.contains("5 ok, 0 failed); 4 with warnings."), "{md}");
         assert!(md.contains("| 3 | b |"), "{md}");
+    }
+
+    #[test]
+    fn one_value_has_no_spread() {
+        let mut t = ResultsTable {
+            header: vec!["run".into(), "m".into(), "status".into()],
+            ..Default::default()
+        };
+        t.rows
+            .insert(0, vec!["0".into(), "2.5".into(), "ok".into()]);
+        let md = summarize(&t, &["m".into()]).markdown("x", &[]);
+        assert!(md.contains("| m | 1 | 2.500 | - | 2.500 |"), "{md}");
     }
 }

@@ -232,6 +232,16 @@ pub fn run(args: SweepArgs, out: &mut dyn Write) -> Result<(), CliError> {
         },
         plural(report.shard_runs, "run")
     )?;
+    if report.shard_runs == 0 {
+        // A scheduler array wider than the sweep: fine, but say so.
+        writeln!(
+            out,
+            "note: shard {shard} has no runs: the sweep has {}, so shards {}/{} and above are empty",
+            plural(sweep.spec.runs, "run"),
+            sweep.spec.runs,
+            shard.count
+        )?;
+    }
     let rate = if wall > 0.0 {
         report.ran as f64 / wall
     } else {
