@@ -223,6 +223,35 @@ fn four_shards_in_separate_processes_merge_to_the_single_run() {
         e.contains("3 of 10 runs missing: 3, 7") || e.contains("2 of 10 runs missing: 3, 7"),
         "{e}"
     );
+    // An interrupted shard (its manifest says so) is named, with what to do.
+    let cut = dir.join("shard0cut");
+    std::fs::create_dir_all(&cut).unwrap();
+    let table = std::fs::read_to_string(dir.join("shard0/results.csv")).unwrap();
+    let kept: Vec<&str> = table.lines().collect();
+    std::fs::write(
+        cut.join("results.csv"),
+        kept[..kept.len() - 1].join("\n") + "\n",
+    )
+    .unwrap();
+    let manifest = std::fs::read_to_string(dir.join("shard0/manifest.json")).unwrap();
+    assert!(manifest.contains("\"complete\": true"), "{manifest}");
+    std::fs::write(
+        cut.join("manifest.json"),
+        manifest.replace("\"complete\": true", "\"complete\": false"),
+    )
+    .unwrap();
+    let mut m = bondsim();
+    m.args(["sweep", "merge"]).arg(&cut);
+    for k in 1..4 {
+        m.arg(dir.join(format!("shard{k}")));
+    }
+    let e = fails(&m.arg("--out").arg(dir.join("m3")).output().unwrap());
+    assert!(
+        e.contains("1 of 10 runs missing")
+            && e.contains("unfinished: shard 0/4 in ")
+            && e.contains("--resume"),
+        "{e}"
+    );
     // A shard twice is reported as duplicates.
     let e = fails(
         &bondsim()

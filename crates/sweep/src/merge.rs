@@ -84,8 +84,20 @@ pub fn merge(dirs: &[PathBuf], out: &Path, force: bool) -> Result<MergeReport, S
     let mut from: BTreeMap<u64, usize> = BTreeMap::new();
     let mut duplicates: Vec<u64> = Vec::new();
     let mut dup_example: Option<(u64, usize, usize)> = None;
+    // Shards whose own manifest says they stopped early: their task can be
+    // run again with --resume.
+    let mut unfinished: Vec<String> = Vec::new();
     for (d, dir) in dirs.iter().enumerate() {
         let manifest = Manifest::read(dir)?;
+        if !manifest.complete {
+            unfinished.push(format!(
+                "shard {} in {} holds {} of its {} runs",
+                manifest.shard,
+                dir.display(),
+                manifest.completed,
+                manifest.shard_runs
+            ));
+        }
         let table = ResultsTable::read(&dir.join(RESULTS_FILE))?;
         match &first {
             None => first = Some((dir.clone(), manifest.clone(), table.header.clone())),
@@ -147,6 +159,12 @@ pub fn merge(dirs: &[PathBuf], out: &Path, force: bool) -> Result<MergeReport, S
             missing.len(),
             ranges(&missing, 20)
         ));
+        if !unfinished.is_empty() {
+            problems.push(format!(
+                "unfinished: {} (run the same command again with --resume to finish)",
+                unfinished.join(", ")
+            ));
+        }
     }
     if !problems.is_empty() {
         return Err(SweepError::Merge(problems.join("; ")));
