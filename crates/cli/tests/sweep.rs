@@ -772,6 +772,24 @@ fn resume_after_an_early_stop_and_with_other_options() {
         &["--no-figures", "--traces", "--resume"],
     ));
     assert_eq!(results(&dir, "out"), first);
+    // An edited axis value is refused, not kept.
+    let table = results(&dir, "out");
+    let mut lines: Vec<String> = table.lines().map(str::to_string).collect();
+    let mut cells: Vec<String> = lines[1].split(',').map(str::to_string).collect();
+    cells[1] = "12345".into();
+    lines[1] = cells.join(",");
+    std::fs::write(dir.join("out/results.csv"), lines.join("\n") + "\n").unwrap();
+    let e = fails(&sweep(
+        &dir,
+        "out",
+        &["--no-figures", "--traces", "--resume"],
+    ));
+    assert!(
+        e.contains("run 0's `road.seed` is 12345 here, but this sweep gives run 0 ")
+            && e.contains("the row was edited"),
+        "{e}"
+    );
+    std::fs::write(dir.join("out/results.csv"), &table).unwrap();
     // Another sweep's folder: the difference is named.
     std::fs::write(
         dir.join("sweep.toml"),

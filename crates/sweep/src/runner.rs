@@ -859,6 +859,24 @@ impl Sweep {
                     });
                 }
             }
+            // A kept row's axis values are the sweep's for its run (they
+            // depend on the seed and the run only): an edited row or one
+            // from another sweep is refused, not kept.
+            for (&run, row) in &table.rows {
+                let values = self.plan.values(run);
+                for (j, (axis, v)) in self.spec.axes.iter().zip(&values).enumerate() {
+                    let cell = row.get(1 + j).map_or("", String::as_str);
+                    if cell != v.to_string() {
+                        return Err(SweepError::Results {
+                            path: results.display().to_string(),
+                            message: format!(
+                                "run {run}'s `{}` is {cell} here, but this sweep gives run {run} {v}: the row was edited or is another sweep's; remove it or use --force",
+                                axis.key
+                            ),
+                        });
+                    }
+                }
+            }
             have = table.rows.keys().copied().collect();
             resumed = Some(table);
         }
