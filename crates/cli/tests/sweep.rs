@@ -398,6 +398,10 @@ fn bad_input_is_named_before_any_run() {
             "sweep.toml:6: axis `road.seed`",
         ),
         (
+            format!("{head}[[sweep.axis]]\nkey = \"control.yaw\"\nvalues = [1.0]\n"),
+            "(`control.yaw` is a string in the base scenario, \"none\"; the axis gives a float, 1.0)",
+        ),
+        (
             "[sweep]\nscenario = \"base.toml\"\nmetrics = [\"final_sped\"]\n".to_string(),
             "sweep.toml:3: `sweep.metrics[1]`: unknown metric `final_sped`; known metrics: yaw_ratio",
         ),

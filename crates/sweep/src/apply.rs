@@ -96,9 +96,27 @@ impl BaseScenario {
             vehicle_changed |= axis.key.starts_with("vehicle.");
         }
         let label = self.path.display().to_string();
-        let mut sc: Scenario = toml::Value::Table(tree)
-            .try_into()
-            .map_err(|e: toml::de::Error| format!("{label}: {}", one_line(&e.to_string())))?;
+        let mut sc: Scenario = toml::Value::Table(tree).try_into().map_err(|e: toml::de::Error| {
+            // A value of another kind than the base scenario's there (a
+            // number for `control.yaw = "none"`): the parser's message
+            // ("invalid type: unit variant") does not say so.
+            let hint = axes
+                .iter()
+                .zip(values)
+                .find_map(|(axis, value)| {
+                    let old = get_path(&self.tree, &axis.key)?;
+                    (old.type_str() != value.to_toml().type_str()).then(|| {
+                        format!(
+                            " (`{}` is a {} in the base scenario, {old}; the axis gives a {}, {value})",
+                            axis.key,
+                            old.type_str(),
+                            value.to_toml().type_str()
+                        )
+                    })
+                })
+                .unwrap_or_default();
+            format!("{label}: {}{hint}", one_line(&e.to_string()))
+        })?;
         sc.source = Some(self.path.clone());
         sc.validate().map_err(|e| one_line(&e.to_string()))?;
         let params = if vehicle_changed {
@@ -113,6 +131,19 @@ impl BaseScenario {
 /// A parser message on one line.
 pub(crate) fn one_line(s: &str) -> String {
     s.split_whitespace().collect::<Vec<_>>().join(" ")
+}
+
+/// The value at dotted `key` in `tree`, if there is one.
+fn get_path<'a>(tree: &'a toml::Table, key: &str) -> Option<&'a toml::Value> {
+    let (last, parents) = match key.rsplit_once('.') {
+        Some((p, l)) => (l, Some(p)),
+        None => (key, None),
+    };
+    let mut table = tree;
+    for part in parents.into_iter().flat_map(|p| p.split('.')) {
+        table = table.get(part)?.as_table()?;
+    }
+    table.get(last)
 }
 
 /// Sets the dotted `key` in `tree` to `value`, creating tables on the way.
