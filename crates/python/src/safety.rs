@@ -157,11 +157,7 @@ pub fn test<'py>(
     if !warnings.is_empty() {
         let w = py.import("warnings")?;
         for x in &warnings {
-            let text = x.to_string();
-            let text = text
-                .split_once(": ")
-                .map_or(text.as_str(), |(_, rest)| rest);
-            w.call_method1("warn", (text,))?;
+            w.call_method1("warn", (x.message(),))?;
         }
     }
     let procedure = procedure.to_string();

@@ -213,15 +213,8 @@ impl BaseProcedure {
             Some(Box::new(Gains {
                 steer,
                 brake,
-                // Without the generated text's `sweep:N: ` prefix.
-                warnings: warnings
-                    .iter()
-                    .map(|w| {
-                        let text = w.to_string();
-                        text.split_once(": ")
-                            .map_or_else(|| text.clone(), |(_, rest)| rest.to_string())
-                    })
-                    .collect(),
+                // Without the generated text's file and line.
+                warnings: warnings.iter().map(|w| w.message()).collect(),
             }))
         };
         let params = if changed {

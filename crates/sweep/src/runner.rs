@@ -53,6 +53,12 @@ fn check_setup(scenario: &Scenario) -> Result<(), String> {
         .map_err(|e| one_line(&e.to_string()))
 }
 
+/// Worker threads for `runs` runs when `jobs` are asked for: at least
+/// one, at most [`MAX_JOBS`], never more than the runs.
+fn workers(jobs: usize, runs: usize) -> usize {
+    jobs.clamp(1, MAX_JOBS).min(runs.max(1))
+}
+
 /// `runs` in consecutive chunks of at most `size` (>= 1), in order.
 fn chunked(mut runs: impl Iterator<Item = u64>, size: usize) -> impl Iterator<Item = Vec<u64>> {
     std::iter::from_fn(move || {
@@ -673,12 +679,7 @@ impl Sweep {
                         .iter()
                         .map(|m| metric_of(&outcome.report, m))
                         .collect();
-                    let mut warnings: Vec<String> =
-                        params.warnings().iter().map(ToString::to_string).collect();
-                    if let Some(g) = gains {
-                        warnings.extend(g.warnings.iter().cloned());
-                    }
-                    (values, None, warnings)
+                    (values, None, self.input_warnings(&p.input))
                 }
                 _ => unreachable!("a run's input is of its sweep's kind"),
             };
@@ -744,7 +745,7 @@ impl Sweep {
         let jobs = if jobs == 0 {
             0
         } else {
-            jobs.min(MAX_JOBS).min(prepared.len().max(1))
+            workers(jobs, prepared.len())
         };
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(jobs)
@@ -810,22 +811,20 @@ impl Sweep {
             ),
         };
         // An empty table (a task stopped before writing its header) holds
-        // no runs: as if absent.
+        // no runs: as if absent. A folder with a table, or with only the
+        // manifest (a task stopped before its first row), must be this
+        // sweep's.
         let empty_table = std::fs::metadata(&results).is_ok_and(|m| m.is_file() && m.len() == 0);
-        let stopped_early =
-            options.resume && !results.exists() && dir.join(MANIFEST_FILE).is_file();
-        if options.resume && (empty_table || stopped_early) {
-            // Only the same sweep's folder: its manifest must match.
+        let old = if options.resume && (results.exists() || dir.join(MANIFEST_FILE).is_file()) {
             let old = Manifest::read(dir)?;
             if old.sweep != identity {
                 return Err(different(&old));
             }
-        }
-        if options.resume && results.exists() && !empty_table {
-            let old = Manifest::read(dir)?;
-            if old.sweep != identity {
-                return Err(different(&old));
-            }
+            Some(old)
+        } else {
+            None
+        };
+        if let Some(old) = old.filter(|_| results.exists() && !empty_table) {
             if old.traces != options.traces {
                 return Err(SweepError::Results {
                     path: dir.join(MANIFEST_FILE).display().to_string(),
@@ -890,26 +889,30 @@ impl Sweep {
         // Never more threads than runs to do (a thread per run of a small
         // sweep costs its start-up and stack for nothing), nor than
         // MAX_JOBS.
-        let jobs = if options.jobs == 0 {
-            std::thread::available_parallelism().map_or(1, |n| n.get())
-        } else {
-            options.jobs
-        }
-        .clamp(1, MAX_JOBS)
-        .min(todo_count.max(1));
+        let jobs = workers(
+            if options.jobs == 0 {
+                std::thread::available_parallelism().map_or(1, |n| n.get())
+            } else {
+                options.jobs
+            },
+            todo_count,
+        );
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(jobs)
             .build()
             .map_err(|e| SweepError::Threads(format!("cannot start {jobs} worker threads: {e}")))?;
         // Every run is checked before the first starts (an invalid one is
-        // an error naming it); the prepared runs are dropped and made again
-        // chunk by chunk below (about 10 us a run, against milliseconds to
-        // run it). Ctrl-C stops the checking too.
+        // an error naming it). The first chunk's prepared runs (all of a
+        // sweep of up to PREPARE_CHUNK runs) are kept; later chunks are
+        // made again below (about 10 us a run, against milliseconds to run
+        // it). Ctrl-C stops the checking too.
+        let mut first: Option<Vec<PreparedRun>> = None;
         for chunk in chunks() {
             if stop.load(Ordering::Relaxed) {
                 break;
             }
-            pool.install(|| self.prepare(&chunk, metrics))?;
+            let prepared = pool.install(|| self.prepare(&chunk, metrics))?;
+            first.get_or_insert(prepared);
         }
 
         // Everything is checked: only now touch the folder.
@@ -980,7 +983,10 @@ impl Sweep {
             if stop.load(Ordering::Relaxed) {
                 break;
             }
-            let prepared = pool.install(|| self.prepare(&chunk, metrics))?;
+            let prepared = match first.take() {
+                Some(p) => p,
+                None => pool.install(|| self.prepare(&chunk, metrics))?,
+            };
             self.execute(&prepared, jobs, metrics, options.traces, stop, &done)?;
         }
         drop(appender);

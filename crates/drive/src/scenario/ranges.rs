@@ -667,23 +667,30 @@ pub struct ScenarioWarning {
     pub range: KeyRange,
 }
 
-impl fmt::Display for ScenarioWarning {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let line = self.line.map(|l| format!(":{l}")).unwrap_or_default();
+impl ScenarioWarning {
+    /// The warning without the file and line: for values that came from
+    /// somewhere else than a file (a sweep's axis values, a Python call's
+    /// arguments), whose caller names the origin itself.
+    pub fn message(&self) -> String {
         let unit = if self.range.unit == "1" {
             String::new()
         } else {
             format!(" {}", self.range.unit)
         };
-        write!(
-            f,
-            "{}{line}: `{}` = {}{unit} is outside the plausible range {} ({}); the results may be outside the model's validity",
-            self.file,
+        format!(
+            "`{}` = {}{unit} is outside the plausible range {} ({}); the results may be outside the model's validity",
             self.key,
             num(self.value),
             self.range.describe(self.range.lo, self.range.hi),
             self.range.why
         )
+    }
+}
+
+impl fmt::Display for ScenarioWarning {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let line = self.line.map(|l| format!(":{l}")).unwrap_or_default();
+        write!(f, "{}{line}: {}", self.file, self.message())
     }
 }
 
